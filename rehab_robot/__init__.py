@@ -1,0 +1,1 @@
+"""rehab_robot: ROS 2 control stack for upper-limb rehabilitation robots."""

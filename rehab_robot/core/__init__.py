@@ -1,0 +1,1 @@
+"""Pure numerics of rehab_robot. Nothing in this package imports rclpy, messages, files or commands."""

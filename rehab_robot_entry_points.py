@@ -1,0 +1,9 @@
+"""The package's executables, in one list (read by setup.py and by the install-layout test).
+
+Each entry is 'name = module:function'. Nodes are added here as they land; `ros2 run rehab_robot
+<name>` finds them under lib/rehab_robot after `colcon build`.
+"""
+
+CONSOLE_SCRIPTS = [
+    'rehab-robot = rehab_robot.cli:main',
+]
