@@ -1,0 +1,92 @@
+"""Default numbers of the exoskeleton's control core, in one place, each with the reason for it.
+
+Every tuple holds one value per joint, joint1 … joint9 (``dh.JOINT_NAMES``). Joint 1 is the
+prismatic column, so its entries are in N, m, N/m, … where the others are in N·m, rad, N·m/rad.
+The typed records of pid.py, impedance.py, modes.py, safety.py and controller.py take their
+defaults from here; a node builds them from its ROS parameters with the same field names.
+"""
+from __future__ import annotations
+
+import math
+
+from .dh import DEFAULT_LIMITS, JOINT_NAMES
+
+
+def _per_joint(attr: str, factor: float = 1.0) -> tuple[float, ...]:
+    return tuple(factor * getattr(DEFAULT_LIMITS[name], attr) for name in JOINT_NAMES)
+
+
+#: Control period of the controller node [s] (500 Hz, the rate of /joint_states and /joint_commands).
+CONTROL_PERIOD = 0.002
+
+# --- local PID (paper §IV.A) ------------------------------------------------------------------
+#: Effective inertia each joint drives [kg | kg·m²]: robot links plus the strapped-in default
+#: patient's arm (1.9 kg upper arm, 1.3 kg forearm), estimated by hand from the geometry
+#: (link masses ~1-3 kg, arm masses at their centres of mass). Only used to place the PID poles.
+JOINT_INERTIA = (20.0, 2.0, 1.2, 0.6, 0.5, 0.1, 0.06, 0.01, 0.005)
+#: Closed-loop bandwidth [rad/s] per joint: 1.5 Hz for the carriage (joints 1-4), 2 Hz for the
+#: arm and wrist. Rehabilitation needs compliance more than precision (paper §IV.A): low gains keep
+#: the robot soft against the patient and well below the 500 Hz loop's limit.
+JOINT_BANDWIDTH = (2 * math.pi * 1.5,) * 4 + (2 * math.pi * 2.0,) * 5
+#: Derivative filter: time constant T_d / N (T_d = K_d / K_p).
+DERIVATIVE_FILTER_N = 10.0
+#: Actuator effort limits [N | N·m] (dh.DEFAULT_LIMITS): the PID output saturates here.
+EFFORT_LIMITS = _per_joint('effort')
+
+# --- impedance / EMG-gated impedance (eqs. 19-23) ---------------------------------------------
+#: Stiffness K of eq. 20/23 [N/m | N·m/rad]: a patient torque of 2 N·m on the shoulder moves the
+#: target by 0.05 rad; 20 N on the column lifts it by 1 cm.
+IMPEDANCE_STIFFNESS = (2000.0, 40.0, 40.0, 40.0, 40.0, 20.0, 20.0, 5.0, 5.0)
+#: Fastest the active-mode target may move [m/s | rad/s]: half the joint velocity limits.
+TARGET_RATE_LIMIT = _per_joint('velocity', 0.5)
+#: The target is kept this far inside the joint limits / patient ROM [m | rad], so tracking
+#: overshoot does not trip the position stop.
+TARGET_MARGIN = (0.01,) + (0.02,) * 8
+#: Which joints each EMG-triggered movement (eq. 22) may move, and in which direction of q
+#: (+1, -1, or 0 for both). Signs from the DH model at home: q5 < 0 raises the upper arm, q4 < 0
+#: swings it outwards (to the patient's right), q7 < 0 flexes the elbow (the joint limits forbid
+#: q7 > -0.087, hyperextension). Joints no movement names (1-3, 6, 8, 9) keep their target in
+#: active mode: the paper's five muscles say nothing about them.
+MOVEMENT_GATES: dict[str, dict[str, int]] = {
+    'shoulder_flexion': {'joint5': -1},                 # deltoid anterior: raise the arm
+    'shoulder_extension': {'joint5': +1},               # deltoid posterior: lower / pull it back
+    'shoulder_abduction': {'joint4': 0, 'joint5': -1},  # deltoid middle: steer sideways, raise
+    'elbow_flexion': {'joint7': -1},                    # biceps brachii
+    'elbow_extension': {'joint7': +1},                  # triceps brachii
+}
+
+# --- mode switch ----------------------------------------------------------------------------
+#: Speed the setpoint moves at from the old mode's target to the new one [m/s | rad/s]:
+#: 0.4 of the velocity limits, faster than the circle task's joints (~0.3 rad/s) so it catches up.
+TRANSITION_SPEED = _per_joint('velocity', 0.4)
+#: The transition ends when the setpoint is this close to the new mode's target [m | rad].
+TRANSITION_TOLERANCE = 1e-3
+
+# --- safety (DESIGN §7) ---------------------------------------------------------------------
+#: Joint speed that triggers a protective stop [m/s | rad/s]: the joint velocity limits.
+MAX_JOINT_SPEED = _per_joint('velocity')
+#: How long the PID may demand more than the effort limit before it is a stop [s]: a blocked
+#: joint or a patient fighting the robot, not a transient.
+TORQUE_SATURATION_TIME = 0.25
+#: Interaction torque in joint space that triggers a stop [N | N·m]: 3/4 of what the actuator can
+#: resist; beyond it the patient is fighting the robot (spasm) or a cuff is caught.
+MAX_INTERACTION_TORQUE = _per_joint('effort', 0.75)
+#: Force on any one cuff sensor that triggers a stop [N] (well below the ~140 N quasi-static
+#: limits of ISO/TS 15066 for hand and arm).
+MAX_INTERACTION_FORCE = 100.0
+#: Oldest acceptable age of each input [s], measured by the node on a steady clock: 10 periods
+#: of the 500 Hz streams (joint states, forces), 10 periods of the ≥ 100 Hz ones (targets, EMG).
+MAX_AGE_JOINT_STATE = 0.02
+MAX_AGE_INTERACTION = 0.02
+MAX_AGE_TARGETS = 0.10
+MAX_AGE_TRIGGERS = 0.10
+#: Consecutive invalid inputs tolerated before a protective stop (10 ms at 500 Hz).
+MAX_CONSECUTIVE_INVALID = 5
+
+# --- safe hold after a protective stop --------------------------------------------------------
+#: The hold is a soft, well-damped PD around the pose where the stop happened, plus gravity
+#: compensation: stiffness 1/10 of the PID's, damping equal to it, feedback torque at most half
+#: the effort limit — it holds the arm up without pushing hard against a patient in spasm.
+HOLD_STIFFNESS_FRACTION = 0.1
+HOLD_DAMPING_FRACTION = 1.0
+HOLD_TORQUE_FRACTION = 0.5
