@@ -95,3 +95,28 @@ def geometry_for_patient(patient: PatientProfile, base: ExoGeometry | None = Non
         raise ConfigurationError('forearm_length', a7,
                                  f'the robot forearm adjusts only within {FOREARM_RANGE} m')
     return dataclasses.replace(base, d6=d6, a7=a7)
+
+
+def load_emg_muscles(path: os.PathLike | str | None = None):
+    """EmgMuscleMap (channel order and movement → muscles) from YAML (default config/emg_muscles.yaml).
+
+    The file holds ``channels`` (a list of names, the amplifier's column order) and ``movements``
+    (a mapping movement name → list of channel names that must all be active, paper eq. 22).
+    """
+    from .core.emg_trigger import EmgMuscleMap, Movement
+    path = path or config_path('emg_muscles.yaml')
+    data = _load_mapping(path)
+    unknown = sorted(set(data) - {'channels', 'movements'})
+    if unknown:
+        raise ConfigurationError(f'{path}: {unknown[0]}', data[unknown[0]], 'unknown key (known: channels, movements)')
+    channels = data.get('channels')
+    movements = data.get('movements') or {}
+    if not isinstance(channels, list) or not all(isinstance(c, str) for c in channels):
+        raise ConfigurationError(f'{path}: channels', channels, 'must be a list of channel names')
+    if not isinstance(movements, dict):
+        raise ConfigurationError(f'{path}: movements', movements, 'must map movement names to channel lists')
+    for name, muscles in movements.items():
+        if not isinstance(muscles, list) or not all(isinstance(c, str) for c in muscles):
+            raise ConfigurationError(f'{path}: movements.{name}', muscles, 'must be a list of channel names')
+    return EmgMuscleMap(channels=tuple(channels),
+                        movements=tuple(Movement(name=str(n), channels=tuple(m)) for n, m in movements.items()))
