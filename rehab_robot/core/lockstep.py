@@ -26,6 +26,8 @@ class InputRequirement:
         """The stamp [ns] a message must have (at least) to count as this input at time t."""
         if self.period_ns == 0:
             return t_ns
+        if t_ns < self.offset_ns:
+            return -1  # the first message of this input describes a later instant
         k = (t_ns - self.offset_ns) // self.period_ns
         return k * self.period_ns + self.offset_ns
 
