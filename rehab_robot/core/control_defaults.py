@@ -59,8 +59,6 @@ MOVEMENT_GATES: dict[str, dict[str, int]] = {
 #: Speed the setpoint moves at from the old mode's target to the new one [m/s | rad/s]:
 #: 0.4 of the velocity limits, faster than the circle task's joints (~0.3 rad/s) so it catches up.
 TRANSITION_SPEED = _per_joint('velocity', 0.4)
-#: The transition ends when the setpoint is this close to the new mode's target [m | rad].
-TRANSITION_TOLERANCE = 1e-3
 
 # --- safety (DESIGN §7) ---------------------------------------------------------------------
 #: Joint speed that triggers a protective stop [m/s | rad/s]: the joint velocity limits.
