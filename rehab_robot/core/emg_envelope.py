@@ -12,10 +12,13 @@ lag is at most T. 100 ms is also ten publishing periods of the 100 Hz node outpu
 Before N samples have arrived the missing ones count as zero (the integral starts at the stream
 start), so the envelope ramps up over the first window instead of reporting noisy short-window values.
 
-Numerics: a running sum of squares per channel over a ring buffer, re-anchored to an exact sum of the
-buffer every time the ring wraps (every N samples), so rounding never accumulates over a long run.
-Blocks are processed in chunks that end at the wrap, which also makes the output independent of how
-the stream is split into blocks.
+Numerics: the stream is cut into aligned stretches of N samples (counted from the stream's first
+sample). The window of any sample is the tail of the previous stretch plus the head of the current
+one, so its sum of squares is a stored suffix sum of the previous stretch plus a running prefix sum
+of the current one — sums of non-negative terms only, never a running "add new, subtract old". Nothing
+cancels and nothing accumulates: the relative error of every value is bounded by ≈ N·eps (< 1e-13 for
+N = 200) however long the run and however loud a burst that just left the window. Because the
+stretches are aligned to the stream, not to the blocks, the output does not depend on block sizes.
 """
 from __future__ import annotations
 
@@ -49,10 +52,12 @@ class RmsEnvelope:
         self.reset()
 
     def reset(self) -> None:
-        """Forget the stream (the window is empty again)."""
-        self._ring = np.zeros((self.n_window, self.n_channels))
-        self._head = 0                      # ring slot of the oldest square (next to be replaced)
-        self._sum = np.zeros(self.n_channels)
+        """Forget the stream (the window is empty again: the samples before count as zero)."""
+        n, ch = self.n_window, self.n_channels
+        self._current = np.zeros((n, ch))      # squares of the current aligned stretch so far
+        self._fill = 0                          # how many of them
+        self._prefix = np.zeros(ch)             # their sum
+        self._suffix = np.zeros((n + 1, ch))    # suffix[k] = sum of the previous stretch's squares k…n-1
 
     def process(self, block) -> np.ndarray:
         """RMS envelope [µV] after each sample of ``block`` [µV], shape (n, n_channels), n ≥ 0."""
@@ -60,35 +65,37 @@ class RmsEnvelope:
 
     def process_checked(self, x: np.ndarray) -> np.ndarray:
         """``process`` for a block already through ``check_block``."""
-        if x.shape[0] <= self.n_window - self._head:
+        if x.shape[0] <= self.n_window - self._fill:
             return self._chunk(x)
         out = np.empty_like(x)
         start = 0
         while start < x.shape[0]:
-            stop = min(x.shape[0], start + self.n_window - self._head)
+            stop = min(x.shape[0], start + self.n_window - self._fill)
             out[start:stop] = self._chunk(x[start:stop])
             start = stop
         return out
 
     def _chunk(self, x: np.ndarray) -> np.ndarray:
-        """A chunk that does not run past the ring's wrap: the dropped squares sit where the new go."""
+        """Samples that stay inside the current aligned stretch of N.
+
+        The window of the sample at position p of the stretch is the previous stretch's samples
+        p+1…N-1 plus the current stretch's 0…p: a suffix sum plus a prefix sum, both of squares, so no
+        subtraction ever cancels (a loud burst leaving the window costs no precision).
+        """
         n = x.shape[0]
         if n == 0:
             return np.empty_like(x)
         sq = x * x
-        slots = slice(self._head, self._head + n)
-        sums = sq - self._ring[slots]
-        np.cumsum(sums, axis=0, out=sums)
-        sums += self._sum
-        self._ring[slots] = sq
-        self._head += n
-        if self._head == self.n_window:
-            self._head = 0
-            # Exact re-anchor: the rounding of the running updates is discarded once per window.
-            self._sum = self._ring.sum(axis=0)
-        else:
-            self._sum = sums[-1].copy()
-        # Cancellation in the running update can leave a tiny negative instead of zero.
-        np.maximum(sums, 0.0, out=sums)
+        lo, hi = self._fill, self._fill + n
+        self._current[lo:hi] = sq
+        sums = np.cumsum(sq, axis=0)
+        sums += self._prefix
+        self._prefix = sums[-1].copy()
+        sums += self._suffix[lo + 1:hi + 1]
+        self._fill = hi
+        if hi == self.n_window:
+            self._suffix[:-1] = np.cumsum(self._current[::-1], axis=0)[::-1]
+            self._fill = 0
+            self._prefix[:] = 0.0
         sums *= self._inv_n
         return np.sqrt(sums, out=sums)
