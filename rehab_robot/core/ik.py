@@ -27,8 +27,9 @@ horizontal projection of u, z_h = up, y_h = z_h × x_h) the chain has z4 = y_h a
   the right forearm, q9 = pronation).
 
 Branches: the planar 2-link has two solutions. ELBOW_OUT (θ3 ≥ 0) puts the link joint O2 to the right of
-the line column → O3 seen from above: for the base behind and to the right of a right shoulder that is
-the side away from the patient's body. When tracking, the branch inside the limits nearest the previous
+the line column → O3 seen from above: for the base behind and to the right of a right shoulder (the
+default placement) that is out at the patient's right side, ~30 cm lateral of the shoulder; ELBOW_IN
+puts it behind the patient's back. When tracking, the branch inside the limits nearest the previous
 solution wins (continuity); without a previous solution the configured branch, else the other one.
 
 Singularities and bad inputs raise typed errors (below), never NaN and never a silent clamp. The
@@ -254,10 +255,14 @@ class IkSolver:
               pronation: float = 0.0) -> tuple[float, ...]:
         """Robot joints (q1 [m], q2…q9 [rad], JOINT_NAMES order) for the human pose S, E, W [m].
 
-        ``previous`` (9 joint values) selects the planar branch nearest to it (tracking). Raises the
-        typed errors of this module (all InvalidInput or UnreachablePose).
+        ``previous`` (9 joint values) selects the planar branch nearest to it (tracking) and takes
+        each revolute joint's 2π-equivalent nearest to it, so a joint that would have to jump
+        across its ±π limit raises JointLimitExceeded instead of flipping. Raises the typed errors
+        of this module (all InvalidInput or UnreachablePose).
         """
         _check_finite(shoulder, elbow, wrist)
+        if previous is not None and len(previous) != 9:
+            raise InvalidInput('previous', previous, 'must hold the 9 joint values of the last solution')
         if not (math.isfinite(wrist_flexion) and math.isfinite(pronation)):
             raise InvalidInput('wrist_flexion/pronation', (wrist_flexion, pronation), 'must be finite [rad]')
         g, opt = self.geometry, self.options
@@ -288,6 +293,9 @@ class IkSolver:
         q5 = -math.atan2(uz, horiz)                                    # eq. 9: θ5 + π/2
         # eqs. 7-8: z6 = −n̂; x5 = cosθ5·x_h − sinθ5·z_h = −uz·x_h + horiz·z_h, y5 = −y_h
         q6 = math.atan2(uz * (nx * hx + ny * hy) - horiz * nz, nx * hy - ny * hx)
+        if previous is not None:   # a revolute joint cannot jump by 2π between two poses
+            q2, q3, q4, q6 = (previous[1] + wrap(q2 - previous[1]), previous[2] + wrap(q3 - previous[2]),
+                              previous[3] + wrap(q4 - previous[3]), previous[5] + wrap(q6 - previous[5]))
         q = (q1, q2, q3, q4, q5, q6, -flexion, -wrist_flexion, pronation)
         _check_limits(q, self._limits)
         return q
@@ -366,6 +374,10 @@ def _solve_batch(solver: IkSolver, S, E, W, previous, wrist_flexion, pronation) 
         q4 = _wrap_array(psi - HALF_PI - q2 - q3)
         q5 = -np.arctan2(uz, horiz)
         q6 = np.arctan2(uz * (nx * hx + ny * hy) - horiz * nz, nx * hy - ny * hx)
+        if previous is not None:
+            prev = np.asarray(previous, float)
+            q2, q3 = prev[:, 1] + _wrap_array(q2 - prev[:, 1]), prev[:, 2] + _wrap_array(q3 - prev[:, 2])
+            q4, q6 = prev[:, 3] + _wrap_array(q4 - prev[:, 3]), prev[:, 5] + _wrap_array(q6 - prev[:, 5])
         q = np.column_stack([q1, q2, q3, q4, q5, q6, -flexion,
                              np.broadcast_to(-np.asarray(wrist_flexion, float), (n,)),
                              np.broadcast_to(np.asarray(pronation, float), (n,))])
