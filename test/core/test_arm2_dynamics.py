@@ -10,6 +10,7 @@ import pytest
 
 from rehab_robot.core import arm2_dynamics as dyn
 from rehab_robot.core.arm2_params import Arm2Params
+from rehab_robot.core.arm2_urdf import arm2_urdf
 from rehab_robot.core.errors import InvalidInput
 
 URDF = Path(__file__).resolve().parents[2] / 'urdf' / 'arm2.urdf'
@@ -36,12 +37,14 @@ def _pinocchio_model_from_params(p: Arm2Params) -> pin.Model:
 
 
 def _pinocchio_model(p: Arm2Params) -> pin.Model:
-    # urdf/arm2.urdf is written from the default Arm2Params; other parameter sets use the API model.
-    if URDF.exists() and p == Arm2Params():
+    """The model Pinocchio reads from urdf/arm2.urdf (default parameters) or from the same generator's
+    URDF text for other parameter sets."""
+    if p == Arm2Params():
         model = pin.buildModelFromUrdf(str(URDF))
-        model.gravity.linear = np.array([0.0, 0.0, -p.gravity])
-        return model
-    return _pinocchio_model_from_params(p)
+    else:
+        model = pin.buildModelFromXML(arm2_urdf(p))
+    model.gravity.linear = np.array([0.0, 0.0, -p.gravity])
+    return model
 
 
 def _random_states(n: int, seed: int):
@@ -137,3 +140,19 @@ def test_bad_joint_vectors_raise_invalid_input(bad):
 def test_negative_damping_is_rejected():
     with pytest.raises(InvalidInput, match='damping'):
         dyn.state_derivative_fn(Arm2Params(), (-0.1, 0.0))
+
+
+@pytest.mark.parametrize('params', PARAMS)
+def test_dynamics_match_a_pinocchio_model_built_without_urdf(params):
+    """Independent of the URDF generator: the arm assembled with Pinocchio's API, axes along y (the
+    mirror image of the URDF's x axes; the dynamics in q are the same)."""
+    model = _pinocchio_model_from_params(params)
+    data = model.createData()
+    for q, qd, qdd in _random_states(20, 9):
+        np.testing.assert_allclose(dyn.inverse_dynamics(params, q, qd, qdd),
+                                   pin.rnea(model, data, q, qd, qdd), rtol=0, atol=1e-9)
+
+
+def test_urdf_joints_are_shoulder_then_elbow():
+    model = pin.buildModelFromUrdf(str(URDF))
+    assert model.nq == 2 and list(model.names)[1:] == ['shoulder', 'elbow']
