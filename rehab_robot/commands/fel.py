@@ -15,12 +15,12 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+from rehab_robot.core.arm2_dynamics import coefficients
 from rehab_robot.core.arm2_params import Arm2Params
 from rehab_robot.core.errors import RehabRobotError
 from rehab_robot.core.fel import FelConfig, FelRun, run_fel
 from rehab_robot.core.fel_model import (PARAMETER_NAMES, UNSEEN_REACH, ModelFelConfig, TransferResult,
                                         evaluate_transfer, train)
-from rehab_robot.core.arm2_dynamics import coefficients
 from rehab_robot.core.integrator_drift import relative_energy_drift
 from rehab_robot.core.integrators import euler_step, rk4_step
 

@@ -28,8 +28,9 @@ FeedbackObserver = Callable[[int, tuple[float, float]], None]
 @dataclass(frozen=True, kw_only=True)
 class SensorNoise:
     """Standard deviations of the white Gaussian noise on each measured joint angle [rad] and joint
-    velocity [rad/s], drawn independently at every control sample. Defaults: 0.5 mrad (a 12-bit
-    encoder's quantisation is 1.5 mrad peak-to-peak) and 5 mrad/s (a filtered tachometer/differentiator)."""
+    velocity [rad/s], drawn independently at every control sample. Defaults: 0.5 mrad (about a 12-bit
+    encoder's quantisation noise, 1.53 mrad step / √12 = 0.44 mrad) and 5 mrad/s (a filtered
+    differentiator of that encoder)."""
     angle_std: float = 5e-4
     velocity_std: float = 5e-3
 
