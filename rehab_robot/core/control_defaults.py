@@ -20,10 +20,12 @@ def _per_joint(attr: str, factor: float = 1.0) -> tuple[float, ...]:
 CONTROL_PERIOD = 0.002
 
 # --- local PID (paper §IV.A) ------------------------------------------------------------------
-#: Effective inertia each joint drives [kg | kg·m²]: robot links plus the strapped-in default
-#: patient's arm (1.9 kg upper arm, 1.3 kg forearm), estimated by hand from the geometry
-#: (link masses ~1-3 kg, arm masses at their centres of mass). Only used to place the PID poles.
-JOINT_INERTIA = (20.0, 2.0, 1.2, 0.6, 0.5, 0.1, 0.06, 0.01, 0.005)
+#: Effective inertia each joint drives [kg | kg·m²]: the robot's own (ExoModel.mass_matrix
+#: diagonal at home with the elbow at 90°: 10.7, 3.7, 1.8, 0.70, 0.45, 0.06, 0.085, 0.0008,
+#: 0.00002) plus the default patient's arm (1.9 kg upper arm, 1.3 kg forearm and hand), rounded.
+#: The wrist joints assume 0.02 kg·m² of actuator (reflected rotor) inertia and hand, which the
+#: URDF lacks. Only used to place the PID poles; gains stay stable for 2× errors either way.
+JOINT_INERTIA = (15.0, 3.0, 1.5, 0.8, 0.6, 0.1, 0.12, 0.02, 0.02)
 #: Closed-loop bandwidth [rad/s] per joint: 1.5 Hz for the carriage (joints 1-4), 2 Hz for the
 #: arm and wrist. Rehabilitation needs compliance more than precision (paper §IV.A): low gains keep
 #: the robot soft against the patient and well below the 500 Hz loop's limit.

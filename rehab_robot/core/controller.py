@@ -1,0 +1,257 @@
+"""The exoskeleton's control core as the controller node uses it: one ``step(inputs) -> output`` per period.
+
+Per step: validate the inputs → safety checks (latching protective stop) → mode switch gives the
+setpoint (passive: IK targets; active: EMG-gated impedance target, eq. 23; hold) → local PID with
+gravity compensation and the optional FEL feed-forward as feed-forward → torque-saturation watch.
+While stopped, the output is the safe hold (safe_hold.py) until ``rearm`` succeeds.
+
+Invalid inputs (non-finite, wrong sizes, unknown movements, targets outside the joint limits /
+patient ROM) raise ``InvalidInput`` and change nothing but a counter; the node logs the error and
+publishes ``fallback_output()`` (gravity compensation at the last valid pose, no feedback). After
+``max_consecutive_invalid`` invalid inputs in a row the protective stop latches (INVALID_INPUT).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from .errors import InvalidInput, SafetyLimitExceeded
+from .impedance import ImpedanceConfig, GatedImpedanceTarget, direction_gates
+from .joint_range import JointRange
+from .joint_vector import N_JOINTS, check_dt, joint_vector
+from .modes import Mode, ModeConfig, ModeSwitch
+from .pid import JointPid, PidGains
+from .safe_hold import HoldConfig, hold_torque
+from .safety import (BLIND_REASONS, InputAges, ProtectiveStop, ProtectiveStopActive, SafetyConfig,
+                     SafetyViolation, StopReason, TorqueSaturationMonitor, check_ages, check_interaction,
+                     check_positions, check_robot, check_speeds)
+
+#: Gravity torque of the robot (and arm) at q: q [m | rad] → τ_g [N | N·m], e.g. ExoModel.gravity_torque.
+GravityModel = Callable[[np.ndarray], np.ndarray]
+
+
+def zero_gravity(q: np.ndarray) -> np.ndarray:
+    """No gravity compensation (a gravity-free plant, or tests)."""
+    return np.zeros(N_JOINTS)
+
+
+class Status(Enum):
+    """What the controller is doing this period."""
+    RUNNING = 'running'          # tracking the current mode's target
+    TRANSITION = 'transition'    # moving the setpoint to a new mode's target
+    STOPPED = 'stopped'          # protective stop latched: safe hold, re-arm needed
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerConfig:
+    """Everything the control core is configured with (defaults: control_defaults)."""
+    pid: PidGains = field(default_factory=PidGains)
+    impedance: ImpedanceConfig = field(default_factory=ImpedanceConfig)
+    modes: ModeConfig = field(default_factory=ModeConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    hold: HoldConfig = field(default_factory=HoldConfig)
+    joint_range: JointRange = field(default_factory=JointRange)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerInputs:
+    """One period's inputs (joint order: dh.JOINT_NAMES).
+
+    q [m | rad], qd [m/s | rad/s] measured; interaction_torque [N | N·m] in joint space from the
+    force sensors; targets [m | rad] from the IK (needed in passive mode); triggers: movement name
+    → triggered (eq. 22; absent = not triggered); feedforward [N | N·m] (e.g. FEL) added to gravity
+    compensation; force_magnitudes [N] per cuff sensor; robot_present from the node's graph view;
+    ages [s] of the inputs on a steady clock; dt [s] since the previous step.
+    """
+    q: np.ndarray
+    qd: np.ndarray
+    interaction_torque: np.ndarray
+    ages: InputAges
+    dt: float
+    targets: np.ndarray | None = None
+    triggers: Mapping[str, bool] = field(default_factory=dict)
+    feedforward: np.ndarray | None = None
+    force_magnitudes: tuple[float, ...] | np.ndarray | None = None
+    robot_present: bool = True
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerOutput:
+    """The joint torques to publish [N | N·m] and why: mode, status, the latched stop (if any),
+    the PID setpoint [m | rad] (None while stopped) and the per-joint EMG gate TC (eq. 23)."""
+    torque: np.ndarray
+    mode: Mode
+    status: Status
+    stop: SafetyViolation | None = None
+    setpoint: np.ndarray | None = None
+    tc: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Valid:
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    targets: np.ndarray | None
+    feedforward: np.ndarray
+    forces: np.ndarray | None
+    dt: float
+
+
+class Controller:
+    """Composition of PID, impedance, mode switch, safety and safe hold. Starts in HOLD."""
+
+    def __init__(self, config: ControllerConfig | None = None, gravity: GravityModel | None = None):
+        self.config = config or ControllerConfig()
+        self.gravity = gravity or zero_gravity
+        cfg = self.config
+        self.pid = JointPid(cfg.pid)
+        self.modes = ModeSwitch(cfg.modes, GatedImpedanceTarget(cfg.impedance, cfg.joint_range))
+        self.latch = ProtectiveStop()
+        self.saturation = TorqueSaturationMonitor(cfg.safety)
+        self._effort = np.asarray(cfg.pid.output_limit, dtype=float)
+        self._target_lower, self._target_upper = cfg.joint_range.allowed()
+        self._last_q: np.ndarray | None = None
+        self._hold_pose: np.ndarray | None = None
+        self._last_torque = np.zeros(N_JOINTS)
+        self._invalid = 0
+
+    # -- commands from the node ------------------------------------------------------------------
+    @property
+    def mode(self) -> Mode:
+        return self.modes.mode
+
+    @property
+    def stopped(self) -> bool:
+        return self.latch.stopped
+
+    def request_mode(self, mode: Mode) -> None:
+        """Switch mode at the next step; ProtectiveStopActive while the stop is latched."""
+        if self.latch.stopped:
+            raise ProtectiveStopActive(self.latch.violation, f'switch to {mode}')
+        self.modes.request(mode)
+
+    def stop(self, why: str = 'operator request') -> None:
+        """Latch a protective stop from outside (an operator / e-stop button)."""
+        self._trip([SafetyViolation(reason=StopReason.OPERATOR,
+                                    error=SafetyLimitExceeded('operator', 1.0, 0.0, why))],
+                   self._last_q)
+
+    def rearm(self, inputs: ControllerInputs) -> None:
+        """Clear the protective stop, checked against the current ``inputs``: RearmRefused while any
+        check still fails. The controller resumes in HOLD at the current pose, bumpless from the hold torque."""
+        valid = self._validate(inputs)
+        self.latch.rearm(self._violations(inputs, valid, Mode.HOLD))
+        g = self._gravity(valid.q)
+        self.modes.reset(valid.q)
+        self.pid.reset(valid.q, setpoint=valid.q, output=self._last_torque, feedforward=g + valid.feedforward,
+                       velocity=valid.qd)
+        self.saturation.reset()
+        self._invalid = 0
+
+    # -- the periodic step -----------------------------------------------------------------------
+    def step(self, inputs: ControllerInputs) -> ControllerOutput:
+        """One control period. InvalidInput for bad inputs (see module doc); otherwise the torques."""
+        try:
+            valid = self._validate(inputs)
+            g = self._gravity(valid.q)
+        except InvalidInput:
+            self._invalid += 1
+            if self._invalid >= self.config.safety.max_consecutive_invalid:
+                self._trip([SafetyViolation(reason=StopReason.INVALID_INPUT, error=SafetyLimitExceeded(
+                    'inputs', float(self._invalid), self.config.safety.max_consecutive_invalid,
+                    'consecutive invalid inputs'))], self._last_q)
+            raise
+        self._invalid = 0
+        if self._last_q is None:  # first valid step: start holding here, keep a mode already requested
+            requested = self.modes.next_mode
+            self.modes.reset(valid.q)
+            self.modes.request(requested)
+            self.pid.reset(valid.q, velocity=valid.qd)
+        self._last_q = valid.q
+
+        violations = self._violations(inputs, valid, self.modes.next_mode)
+        if self.latch.stopped or self._trip(violations, valid.q):
+            return self._hold(valid, g, blind=any(v.reason in BLIND_REASONS for v in violations))
+
+        setpoint = self.modes.step(q=valid.q, targets=valid.targets, interaction_torque=valid.tau,
+                                   triggers=inputs.triggers, dt=valid.dt)
+        pid = self.pid.step(setpoint, valid.q, valid.dt, feedforward=g + valid.feedforward, velocity=valid.qd)
+        if self._trip(self.saturation.update(pid.demand, self._effort, valid.dt), valid.q):
+            return self._hold(valid, g, blind=False)
+        self._last_torque = pid.torque
+        tc = self.modes.impedance.tc if self.modes.mode is Mode.ACTIVE else np.zeros(N_JOINTS)
+        return ControllerOutput(torque=pid.torque.copy(), mode=self.modes.mode,
+                                status=Status.TRANSITION if self.modes.transitioning else Status.RUNNING,
+                                setpoint=setpoint, tc=tc.copy())
+
+    def fallback_output(self) -> ControllerOutput:
+        """What to publish when ``step`` raised: gravity compensation at the last valid pose only."""
+        torque = np.zeros(N_JOINTS)
+        if self._last_q is not None:
+            torque = np.clip(self._gravity(self._last_q), -self._effort, self._effort)
+        return ControllerOutput(torque=torque, mode=self.modes.mode,
+                                status=Status.STOPPED if self.latch.stopped else Status.RUNNING,
+                                stop=self.latch.violation)
+
+    # -- internals -------------------------------------------------------------------------------
+    def _trip(self, violations: list[SafetyViolation], q) -> bool:
+        was_stopped = self.latch.stopped
+        if self.latch.trip(violations) and not was_stopped:
+            self._hold_pose = None if q is None else np.array(q, dtype=float)
+        return self.latch.stopped
+
+    def _hold(self, valid: _Valid, g: np.ndarray, blind: bool) -> ControllerOutput:
+        if self._hold_pose is None:
+            self._hold_pose = valid.q.copy()
+        torque = hold_torque(self.config.hold, hold_pose=self._hold_pose, q=valid.q, qd=valid.qd, gravity=g,
+                             feedback=not blind)
+        self._last_torque = torque
+        return ControllerOutput(torque=torque, mode=self.modes.mode, status=Status.STOPPED,
+                                stop=self.latch.violation)
+
+    def _gravity(self, q: np.ndarray) -> np.ndarray:
+        return joint_vector('gravity(q)', self.gravity(q))
+
+    def _violations(self, inputs: ControllerInputs, valid: _Valid, mode: Mode) -> list[SafetyViolation]:
+        cfg = self.config.safety
+        return (check_robot(inputs.robot_present)
+                + check_ages(inputs.ages, cfg, targets=mode is Mode.PASSIVE, triggers=mode is Mode.ACTIVE)
+                + check_positions(valid.q, self.config.joint_range)
+                + check_speeds(valid.qd, cfg)
+                + check_interaction(valid.tau, valid.forces, cfg))
+
+    def _validate(self, inputs: ControllerInputs) -> _Valid:
+        if not isinstance(inputs, ControllerInputs):
+            raise InvalidInput('inputs', type(inputs).__name__, 'must be ControllerInputs')
+        if not isinstance(inputs.robot_present, (bool, np.bool_)):
+            raise InvalidInput('robot_present', inputs.robot_present, 'must be True or False')
+        if not isinstance(inputs.ages, InputAges):
+            raise InvalidInput('ages', inputs.ages, 'must be InputAges')
+        for name in ('joint_state', 'interaction', 'targets', 'triggers'):
+            age = getattr(inputs.ages, name)
+            if not (isinstance(age, (int, float)) and 0.0 <= age <= math.inf):
+                raise InvalidInput(f'ages.{name}', age, 'must be a number of seconds >= 0 (inf = never received)')
+        targets = None if inputs.targets is None else joint_vector('targets', inputs.targets)
+        if targets is not None:
+            outside = ~((self._target_lower <= targets) & (targets <= self._target_upper))
+            if outside.any():
+                i = int(np.flatnonzero(outside)[0])
+                raise InvalidInput('targets', targets, f'joint{i + 1} target {targets[i]:.4f} outside the '
+                                   f'joint limits / patient ROM [{self._target_lower[i]:.4f}, {self._target_upper[i]:.4f}]')
+        forces = None
+        if inputs.force_magnitudes is not None:
+            try:
+                n_forces = np.asarray(inputs.force_magnitudes, dtype=float).size
+            except (TypeError, ValueError) as exc:
+                raise InvalidInput('force_magnitudes', inputs.force_magnitudes, f'must be numbers [N] ({exc})') from exc
+            forces = joint_vector('force_magnitudes', inputs.force_magnitudes, n=n_forces)
+        direction_gates(self.config.impedance.movement_gates, inputs.triggers)
+        ff = np.zeros(N_JOINTS) if inputs.feedforward is None else joint_vector('feedforward', inputs.feedforward)
+        return _Valid(q=joint_vector('q', inputs.q), qd=joint_vector('qd', inputs.qd),
+                      tau=joint_vector('interaction_torque', inputs.interaction_torque), targets=targets,
+                      feedforward=ff, forces=forces, dt=check_dt(inputs.dt))
