@@ -19,7 +19,7 @@ def joint_vector(what: str, values, n: int = N_JOINTS) -> np.ndarray:
         raise InvalidInput(what, values, f'must be {n} numbers ({exc})') from exc
     if array.shape != (n,):
         raise InvalidInput(what, values, f'must hold {n} values (one per joint), got shape {array.shape}')
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         bad = [JOINT_NAMES[i] if n == N_JOINTS else str(i) for i in np.flatnonzero(~np.isfinite(array))]
         raise InvalidInput(what, values, f'must be finite (no NaN or infinity); bad at {", ".join(bad)}')
     return array
