@@ -296,7 +296,7 @@ class IkSolver:
         if previous is not None:   # a revolute joint cannot jump by 2π between two poses
             q2, q3, q4, q6 = (previous[1] + wrap(q2 - previous[1]), previous[2] + wrap(q3 - previous[2]),
                               previous[3] + wrap(q4 - previous[3]), previous[5] + wrap(q6 - previous[5]))
-        q = (q1, q2, q3, q4, q5, q6, -flexion, -wrist_flexion, pronation)
+        q = (q1, q2, q3, q4, q5, q6, -flexion, 0.0 - wrist_flexion, pronation)
         _check_limits(q, self._limits)
         return q
 
@@ -379,7 +379,7 @@ def _solve_batch(solver: IkSolver, S, E, W, previous, wrist_flexion, pronation) 
             q2, q3 = prev[:, 1] + _wrap_array(q2 - prev[:, 1]), prev[:, 2] + _wrap_array(q3 - prev[:, 2])
             q4, q6 = prev[:, 3] + _wrap_array(q4 - prev[:, 3]), prev[:, 5] + _wrap_array(q6 - prev[:, 5])
         q = np.column_stack([q1, q2, q3, q4, q5, q6, -flexion,
-                             np.broadcast_to(-np.asarray(wrist_flexion, float), (n,)),
+                             np.broadcast_to(0.0 - np.asarray(wrist_flexion, float), (n,)),
                              np.broadcast_to(np.asarray(pronation, float), (n,))])
         if not (np.all(np.isfinite(wrist_flexion)) and np.all(np.isfinite(pronation))):
             raise InvalidInput('wrist_flexion/pronation', (wrist_flexion, pronation), 'must be finite [rad]')
