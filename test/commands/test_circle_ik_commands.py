@@ -52,8 +52,8 @@ def test_ik_solves_the_circle_lines_and_keeps_going_after_bad_lines(capsys, monk
     assert code == 0 and len(replies) == len(good) + len(bad)
     errors = replies[3:3 + len(bad)]
     assert all('error' in r and 'joints' not in r for r in errors)
-    assert [r['t'] for r in errors] == [None, None, 2.0, 3.0, None]
-    assert 'finite' in errors[2]['error'] and 'shoulder' in errors[3]['error']
+    assert [r['t'] for r in errors] == [None, 1.0, 2.0, 3.0, None]
+    assert 'three numbers' in errors[1]['error'] and 'finite' in errors[2]['error'] and 'shoulder' in errors[3]['error']
     solved = replies[:3] + replies[3 + len(bad):]
     assert all(list(r['joints']) == list(JOINT_NAMES) for r in solved)
     q = np.array([[r['joints'][j] for j in JOINT_NAMES] for r in solved])
