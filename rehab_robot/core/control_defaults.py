@@ -44,17 +44,21 @@ TARGET_RATE_LIMIT = _per_joint('velocity', 0.5)
 #: The target is kept this far inside the joint limits / patient ROM [m | rad], so tracking
 #: overshoot does not trip the position stop.
 TARGET_MARGIN = (0.01,) + (0.02,) * 8
-#: Which joints each EMG-triggered movement (eq. 22) may move, and in which direction of q
-#: (+1, -1, or 0 for both). Signs from the DH model at home: q5 < 0 raises the upper arm, q4 < 0
-#: swings it outwards (to the patient's right), q7 < 0 flexes the elbow (the joint limits forbid
-#: q7 > -0.087, hyperextension). Joints no movement names (1-3, 6, 8, 9) keep their target in
-#: active mode: the paper's five muscles say nothing about them.
+#: Which joints each EMG-triggered movement (eq. 22; the movements of config/emg_muscles.yaml)
+#: may move, and in which direction of q (+1, -1, or 0 for both). Signs from the DH model at
+#: home (arm straight ahead): q5 < 0 raises the upper arm, q4 < 0 swings it outwards (to the
+#: patient's right, horizontal abduction), q7 < 0 flexes the elbow (the joint limits forbid
+#: q7 > -0.087, hyperextension). Joints no movement names (1-3: the shoulder carriage, 6: humeral
+#: rotation, 8-9: wrist) keep their target in active mode: no recorded muscle says where they go.
 MOVEMENT_GATES: dict[str, dict[str, int]] = {
-    'shoulder_flexion': {'joint5': -1},                 # deltoid anterior: raise the arm
-    'shoulder_extension': {'joint5': +1},               # deltoid posterior: lower / pull it back
-    'shoulder_abduction': {'joint4': 0, 'joint5': -1},  # deltoid middle: steer sideways, raise
-    'elbow_flexion': {'joint7': -1},                    # biceps brachii
-    'elbow_extension': {'joint7': +1},                  # triceps brachii
+    'shoulder_flexion': {'joint5': -1},       # raise the arm forwards
+    'shoulder_extension': {'joint5': +1},     # lower / pull it back
+    'shoulder_abduction': {'joint5': -1},     # raise it sideways (elevation in the arm's plane)
+    'shoulder_adduction': {'joint5': +1},     # bring it down to the side
+    'horizontal_abduction': {'joint4': -1},   # swing it outwards
+    'horizontal_adduction': {'joint4': +1},   # swing it across the chest
+    'elbow_flexion': {'joint7': -1},
+    'elbow_extension': {'joint7': +1},
 }
 
 # --- mode switch ----------------------------------------------------------------------------

@@ -46,11 +46,21 @@ def test_eq23_moves_the_target_only_where_tc_is_one():
 
 
 def test_direction_gates_follow_the_configured_movements():
-    up, down = direction_gates(defaults.MOVEMENT_GATES, {'elbow_flexion': True, 'shoulder_abduction': True})
+    up, down = direction_gates(defaults.MOVEMENT_GATES, {'elbow_flexion': True, 'shoulder_abduction': True,
+                                                         'horizontal_adduction': False})
     assert down[J7] and not up[J7]                     # flexion is −q7 only
-    assert up[3] and down[3]                           # abduction steers joint 4 both ways
-    assert down[J5] and not up[J5]                     # and raises the arm (−q5)
-    assert not (up | down)[[0, 1, 2, 5, 7, 8]].any()
+    assert down[J5] and not up[J5]                     # abduction raises the arm (−q5)
+    assert not (up | down)[[0, 1, 2, 3, 5, 7, 8]].any()
+
+
+def test_opposite_movements_together_free_both_directions():
+    up, down = direction_gates(defaults.MOVEMENT_GATES, {'horizontal_abduction': True, 'horizontal_adduction': True})
+    assert up[3] and down[3]
+
+
+def test_every_movement_of_the_emg_muscle_map_has_a_gate():
+    from rehab_robot.config import load_emg_muscles
+    assert set(load_emg_muscles().movement_names) == set(defaults.MOVEMENT_GATES)
 
 
 def test_unknown_movement_names_are_refused():
