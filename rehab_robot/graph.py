@@ -182,9 +182,15 @@ CLOCK = TopicSpec(
     units='s', frame='', publisher='sim_hardware / bag_player --clock',
     description='simulation time (only in sim-time runs, use_sim_time:=true)', rate_note='every sim step')
 
+TASK_STATUS = TopicSpec(
+    name='/task/status', type_name='std_msgs/msg/String', qos=LATCHED_QOS, rate_hz=None,
+    units='', frame='', publisher='circle_trajectory',
+    description="task progress: 'waiting' (start pose held during calibration), 'running lap k/N', "
+                "'done' (end pose held)")
+
 TOPICS: tuple[TopicSpec, ...] = (
     JOINT_STATES, EMG_RAW, EMG_ENVELOPE, EMG_TRIGGER, FORCE_RAW, *FORCE_SENSOR_TOPICS, HUMAN_ARM_POSE,
-    TASK_TARGET, ROBOT_JOINT_TARGETS, JOINT_COMMANDS, CONTROLLER_STATUS, CONTROLLER_COMMAND,
+    TASK_TARGET, TASK_STATUS, ROBOT_JOINT_TARGETS, JOINT_COMMANDS, CONTROLLER_STATUS, CONTROLLER_COMMAND,
     ROBOT_DESCRIPTION, CLOCK)
 _BY_NAME = {t.name: t for t in TOPICS}
 
