@@ -24,7 +24,7 @@ def run(args) -> int:
     from ..core.errors import RehabRobotError
     from ..core.exo_model import ExoModel
     from ..core.human_arm import HumanArm
-    from ..core.ik import IkSolver, IkStatus
+    from ..core.ik import IkSolver
     from ..core.ik_check import ik_residuals
     from ..core.rom_coverage import rom_coverage
     from .circle import task_poses
@@ -37,16 +37,15 @@ def run(args) -> int:
         return 2
     geometry = config.geometry_for_patient(patient)
     solver = IkSolver.for_patient(geometry, patient)
-    result = solver.solve_batch(S, E, W)
-    ok = result.ok
-    print(f'circle task: {len(t)} poses over {t[-1]:.1f} s, {int(ok.sum())} solved by the IK')
-    for code in np.unique(result.status[~ok]):
-        print(f'  unsolved: {int(np.sum(result.status == code))} × {IkStatus(code).name}')
+    q, ok, first_error = _track(solver, S, E, W)
+    print(f'circle task: {len(t)} poses over {t[-1]:.1f} s, {int(ok.sum())} solved by the IK (tracked)')
+    if first_error is not None:
+        print(f'  first unsolved pose at t = {t[first_error[0]]:.2f} s: {first_error[1]}')
     if ok.any():
-        r = ik_residuals(ExoModel.from_geometry(geometry), geometry, S[ok], E[ok], W[ok], result.q[ok])
+        r = ik_residuals(ExoModel.from_geometry(geometry), geometry, S[ok], E[ok], W[ok], q[ok])
         print(f'FK residuals (Pinocchio): O4 {r.o4:.1e} m, O6 {r.o6:.1e} m, O7 {r.o7:.1e} m; '
               f'upper arm {r.upper_arm:.1e} rad, forearm {r.forearm:.1e} rad, elbow axis {r.elbow_axis:.1e} rad')
-        q = result.q[ok]
+        q = q[ok]
         for j, name in enumerate(JOINT_NAMES):
             lim = geometry.limits[name]
             unit, scale = ('m', 1.0) if j == 0 else ('°', 180.0 / math.pi)
@@ -59,3 +58,20 @@ def run(args) -> int:
         text = 'none' if rng is None else f'{math.degrees(rng[0]):.0f}° to {math.degrees(rng[1]):.0f}°'
         print(f'  {name}: {text}')
     return 0 if ok.all() else 1
+
+
+def _track(solver, S, E, W):
+    """Solve the poses in order, each from the last good solution (continuity, as the IK node does):
+    joints (N×9, NaN where unsolved), the solved mask, and (index, error) of the first failure."""
+    import numpy as np
+
+    from ..core.errors import RehabRobotError
+    q = np.full((len(S), 9), np.nan)
+    previous, first_error = None, None
+    for i in range(len(S)):
+        try:
+            previous = solver.solve(S[i], E[i], W[i], previous)
+            q[i] = previous
+        except RehabRobotError as exc:
+            first_error = first_error or (i, exc)
+    return q, np.isfinite(q[:, 0]), first_error

@@ -341,3 +341,22 @@ def test_bad_shapes_raise_invalid_input():
     S, E, W = _pose([0, 1, -0.3], [0, 1, 1])
     with pytest.raises(InvalidInput):
         solver.solve(S, E, W, previous=(0.0, 1.0))
+
+
+def test_many_laps_track_with_a_fixed_swivel_but_minimum_movement_drifts_into_the_joint6_limit():
+    from rehab_robot.core.circle_task import ElbowStrategy
+    solver = IkSolver.for_patient(geometry_for_patient(DEFAULT_PATIENT), DEFAULT_PATIENT)
+    arm = human_arm.HumanArm.from_patient(DEFAULT_PATIENT)
+    outcome = {}
+    for strategy in ElbowStrategy:
+        task = CircleTask(laps=5, elbow=strategy)
+        S, E, W = arm_poses(task, arm, task.times(50.0))
+        previous, failed = None, None
+        for s, e, w in zip(S, E, W):
+            try:
+                previous = solver.solve(s, e, w, previous)
+            except JointLimitExceeded as exc:
+                failed = exc.joint
+                break
+        outcome[strategy] = failed
+    assert outcome == {ElbowStrategy.FIXED_SWIVEL: None, ElbowStrategy.MINIMUM_MOVEMENT: 'joint6'}
