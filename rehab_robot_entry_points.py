@@ -6,4 +6,6 @@ Each entry is 'name = module:function'. Nodes are added here as they land; `ros2
 
 CONSOLE_SCRIPTS = [
     'rehab-robot = rehab_robot.cli:main',
+    'session_recorder = rehab_robot.nodes.session_recorder:main',
+    'bag_player = rehab_robot.nodes.bag_player:main',
 ]
