@@ -49,6 +49,7 @@ class CircleTask:
     start_angle: float = 0.0
     swivel: float = 0.0
     elbow: ElbowStrategy = ElbowStrategy.MINIMUM_MOVEMENT
+    clockwise: bool = True   # as the patient sees it; False mirrors the path about the vertical diameter
 
     def __post_init__(self) -> None:
         for name, lo, hi in (('diameter', 0.01, 1.0), ('depth', 0.05, 1.0), ('period', 0.5, 600.0),
@@ -113,9 +114,10 @@ def wrist_target(task: CircleTask, shoulder, t) -> tuple[np.ndarray, np.ndarray]
     r = task.diameter / 2.0
     a = task.start_angle + phi
     sa, ca = np.sin(a), np.cos(a)
+    mirror = 1.0 if task.clockwise else -1.0   # counter-clockwise = the path mirrored in x about c
     zero = np.zeros_like(a)
-    pos = c + r * np.column_stack([sa, zero, ca])
-    vel = r * rate[:, None] * np.column_stack([ca, zero, -sa])
+    pos = c + r * np.column_stack([mirror * sa, zero, ca])
+    vel = r * rate[:, None] * np.column_stack([mirror * ca, zero, -sa])
     return pos, vel
 
 

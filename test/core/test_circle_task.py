@@ -37,6 +37,18 @@ def test_direction_is_clockwise_as_the_patient_sees_it():
     assert r[quarter, 0] == pytest.approx(0.12, abs=1e-3)
 
 
+def test_counter_clockwise_is_the_mirror_image_with_a_consistent_velocity():
+    cw, ccw = CircleTask(), CircleTask(clockwise=False)
+    t = np.linspace(0.5, cw.duration - 0.5, 400)
+    (p, v), (q, w) = wrist_target(cw, SHOULDER, t), wrist_target(ccw, SHOULDER, t)
+    c = cw.centre_for(SHOULDER)
+    np.testing.assert_allclose(q - c, (p - c) * [-1.0, 1.0, 1.0], atol=1e-15)
+    assert np.all(np.cross(q - c, w)[:, 1] < 0.0)          # angular velocity along −y
+    dt = 1e-6                                               # the velocity is the derivative of the path
+    ahead, _ = wrist_target(ccw, SHOULDER, t + dt)
+    np.testing.assert_allclose((ahead - q) / dt, w, atol=1e-6)
+
+
 def test_start_and_stop_are_smooth_with_zero_velocity_and_no_step():
     task = CircleTask(laps=2, ramp_time=3.0)
     t = np.linspace(0.0, task.duration, 20001)
