@@ -151,7 +151,11 @@ def dh_frames(geometry: ExoGeometry, q) -> dict[str, np.ndarray]:
 
 
 def home_q() -> np.ndarray:
-    """Joint values at the home pose (all zero except the column height d1 [m])."""
+    """Joint values at the DH table's home pose (all zero except the column height d1 [m]).
+
+    A kinematic reference, not a pose to command: its elbow is fully extended (q7 = 0), the singular
+    pose the joint7 limit keeps the robot 5° away from.
+    """
     q = np.zeros(9)
     q[0] = 1.10
     return q
