@@ -188,10 +188,16 @@ TASK_STATUS = TopicSpec(
     description="task progress: 'waiting' (start pose held during calibration), 'running lap k/N', "
                 "'done' (end pose held)")
 
+SIM_HUMAN_POSE = TopicSpec(
+    name='/sim/human_pose', type_name='geometry_msgs/msg/PoseArray', qos=STREAM_QOS, rate_hz=100.0,
+    units='m', frame=WORLD_FRAME, publisher='sim_hardware',
+    description='true simulated human arm pose: poses = shoulder, elbow, wrist (ground truth for metrics; '
+                'a real robot has none)')
+
 TOPICS: tuple[TopicSpec, ...] = (
     JOINT_STATES, EMG_RAW, EMG_ENVELOPE, EMG_TRIGGER, FORCE_RAW, *FORCE_SENSOR_TOPICS, HUMAN_ARM_POSE,
     TASK_TARGET, TASK_STATUS, ROBOT_JOINT_TARGETS, JOINT_COMMANDS, CONTROLLER_STATUS, CONTROLLER_COMMAND,
-    ROBOT_DESCRIPTION, CLOCK)
+    ROBOT_DESCRIPTION, CLOCK, SIM_HUMAN_POSE)
 _BY_NAME = {t.name: t for t in TOPICS}
 
 
