@@ -64,26 +64,29 @@ class FaultConfig:
             raise ConfigurationError('clear_windows', self.clear_windows, 'must be an integer within [1, 1000]')
 
 
-def mains_phasor(config: FaultConfig, sample_rate: float, n: int) -> np.ndarray:
-    """exp(−j·2π·f_mains·k/fs), k = 0…n−1: the single DFT bin at the mains frequency."""
-    return np.exp(-2j * math.pi * config.mains_hz / sample_rate * np.arange(n))
+def mains_basis(config: FaultConfig, sample_rate: float, n: int) -> np.ndarray:
+    """(2, n) rows cos and sin of 2π·f_mains·k/fs, k = 0…n−1: the single DFT bin at the mains."""
+    phase = 2 * math.pi * config.mains_hz / sample_rate * np.arange(n)
+    return np.vstack((np.cos(phase), np.sin(phase)))
 
 
 def classify_window(x: np.ndarray, config: FaultConfig, sample_rate: float,
-                    phasor: np.ndarray | None = None) -> np.ndarray:
+                    basis: np.ndarray | None = None) -> np.ndarray:
     """ChannelFault codes (n_channels,) of one raw window x [µV], shape (n, n_channels)."""
     n = x.shape[0]
-    if phasor is None:
-        phasor = mains_phasor(config, sample_rate, n)
-    at_rail = (np.abs(x) >= config.rail_margin * config.full_scale).mean(axis=0) >= config.rail_fraction
+    if basis is None:
+        basis = mains_basis(config, sample_rate, n)
+    at_rail = np.count_nonzero(np.abs(x) >= config.rail_margin * config.full_scale, axis=0) \
+        >= config.rail_fraction * n
     centred = x - x.mean(axis=0)
-    power = (centred * centred).mean(axis=0)
+    power = np.einsum('ij,ij->j', centred, centred) / n
+    bin_ = basis @ centred
     # |X(f)|²·2/n² is the power of a sinusoid at f (amplitude²/2).
-    hum = 2.0 * np.abs(phasor @ centred) ** 2 / (n * n)
+    hum = 2.0 * np.einsum('ij,ij->j', bin_, bin_) / (n * n)
     other = np.maximum(power - hum, 0.0)
     codes = np.zeros(x.shape[1], dtype=np.int8)
     codes[hum > config.hum_dominance * other] = ChannelFault.MAINS_HUM
-    codes[np.sqrt(power) < config.flat_std] = ChannelFault.FLAT
+    codes[power < config.flat_std ** 2] = ChannelFault.FLAT
     codes[at_rail] = ChannelFault.RAIL
     return codes
 
@@ -96,7 +99,7 @@ class FaultMonitor:
         self.sample_rate = sample_rate
         self.n_window = max(2, int(round(config.window * sample_rate)))
         self._buffer = np.zeros((self.n_window, n_channels))
-        self._phasor = mains_phasor(config, sample_rate, self.n_window)
+        self._basis = mains_basis(config, sample_rate, self.n_window)
         self.reset()
 
     def reset(self) -> None:
@@ -125,11 +128,13 @@ class FaultMonitor:
             self._fill += stop - start
             if self._fill == self.n_window:
                 self._fill = 0
-                self._judge(classify_window(self._buffer, self.config, self.sample_rate, self._phasor))
+                self._judge(classify_window(self._buffer, self.config, self.sample_rate, self._basis))
             start = stop
         return out
 
     def _judge(self, verdict: np.ndarray) -> None:
+        if not verdict.any() and not self._codes.any():
+            return                                   # all healthy, as before: the usual case
         clean = verdict == ChannelFault.OK
         self._clean = np.where(clean, self._clean + 1, 0)
         cleared = clean & (self._clean >= self.config.clear_windows)
