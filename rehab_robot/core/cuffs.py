@@ -28,9 +28,9 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ConfigurationError
-from .point_kinematics import point_jacobian
 
 CUFF_NAMES = ('upper_arm', 'forearm')
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 ROBOT_CUFF_FRAMES = {'upper_arm': 'upper_arm_cuff', 'forearm': 'forearm_cuff'}
 HUMAN_SEGMENT_JOINTS = {'upper_arm': 'shoulder_rotation', 'forearm': 'elbow_flexion'}
 ELBOW_FRAME = 'elbow_pivot'
@@ -61,13 +61,6 @@ class CuffAttachment:
     human_local: tuple[float, float, float]
 
 
-@dataclass(frozen=True, kw_only=True)
-class CuffForces:
-    """Cuff interaction forces on the robot [N], per cuff: in `world` and in the cuff frame."""
-    world: np.ndarray   # shape (2, 3), rows CUFF_NAMES
-    local: np.ndarray   # shape (2, 3), rows CUFF_NAMES, axes of the URDF cuff frames
-
-
 def paired_human_point(robot_model: pin.Model, robot_data: pin.Data, frame: str, l_hr: float) -> np.ndarray:
     """World position [m] of the human point paired with the origin of robot ``frame``: p + l_hr·z6.
 
@@ -80,7 +73,7 @@ def paired_human_point(robot_model: pin.Model, robot_data: pin.Data, frame: str,
 
 def attach(robot_model: pin.Model, robot_data: pin.Data, human_model: pin.Model, human_data: pin.Data,
            l_hr: float) -> tuple[CuffAttachment, ...]:
-    """Fix the two straps at the current configurations (both datas' kinematics up to date).
+    """Fix the two straps at the current configurations (both datas' joint placements up to date).
 
     The robot point is the cuff frame's origin shifted by l_hr·z6; the human point is the same world
     point expressed in the human segment's frame, so both straps start relaxed.
@@ -98,47 +91,74 @@ def attach(robot_model: pin.Model, robot_data: pin.Data, human_model: pin.Model,
     return tuple(out)
 
 
+def add_strap_frames(robot_model: pin.Model, human_model: pin.Model, attachments: tuple[CuffAttachment, ...]
+                     ) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """Add an operational frame at each strap end (``strap_<cuff>``) to both models; return their ids.
+
+    The robot's strap frame has the cuff frame's axes (the sensors' axes), so its world rotation is
+    the sensor frame's. Pinocchio frame Jacobians and placements are then one call each — a strap
+    end is evaluated 2000 times a second per body. The models' Data must be created anew afterwards.
+    """
+    robot_ids, human_ids = [], []
+    for a in attachments:
+        cuff = robot_model.frames[a.robot_frame]
+        placement = pin.SE3(cuff.placement.rotation, np.array(a.robot_local))
+        robot_ids.append(robot_model.addFrame(pin.Frame(f'strap_{a.name}', a.robot_joint, a.robot_frame,
+                                                        placement, pin.FrameType.OP_FRAME)))
+        parent = human_model.getFrameId(human_model.names[a.human_joint])
+        human_ids.append(human_model.addFrame(pin.Frame(f'strap_{a.name}', a.human_joint, parent,
+                                                        pin.SE3(np.eye(3), np.array(a.human_local)),
+                                                        pin.FrameType.OP_FRAME)))
+    return tuple(robot_ids), tuple(human_ids)
+
+
 class CuffCoupling:
     """Evaluates the two straps: forces and the joint torques they put on robot and human.
 
-    ``evaluate`` needs both datas after ``pin.computeJointJacobians`` at the current q (it reads
-    oMi and the joint Jacobians); velocities are passed in.
+    Built on the strap frames of ``add_strap_frames``. ``evaluate`` needs both datas after
+    ``pin.computeJointJacobians`` at the current q; velocities are passed in. Both straps are stacked
+    (6 rows) so one matrix-vector product serves both.
     """
 
-    def __init__(self, robot_model: pin.Model, attachments: tuple[CuffAttachment, ...],
+    def __init__(self, robot_frames: tuple[int, ...], human_frames: tuple[int, ...],
                  params: CuffParams | None = None):
-        self.attachments = attachments
-        # cuff frame axes relative to its joint's body: the sensors' axes
-        self._frame_rotation = [robot_model.frames[a.robot_frame].placement.rotation for a in attachments]
+        self.robot_frames, self.human_frames = robot_frames, human_frames
         self.params = params or CuffParams()
-        self._r_local = [np.array(a.robot_local) for a in attachments]
-        self._h_local = [np.array(a.human_local) for a in attachments]
-        self.force_world = np.zeros((len(attachments), 3))
+        self._rows = [slice(3 * i, 3 * i + 3) for i in range(len(robot_frames))]
+        self._Jr: np.ndarray | None = None
+        self._Jh: np.ndarray | None = None
+        self._pr = np.zeros(3 * len(robot_frames))
+        self._ph = np.zeros(3 * len(robot_frames))
+        self._rotations = [np.eye(3) for _ in robot_frames]
+        self._F = np.zeros(3 * len(robot_frames))
 
-    def point_pairs(self, robot_data: pin.Data, human_data: pin.Data) -> list[tuple[np.ndarray, np.ndarray]]:
-        """World positions [m] (r, h) of each strap's robot and human ends."""
-        return [(robot_data.oMi[a.robot_joint].act(rl), human_data.oMi[a.human_joint].act(hl))
-                for a, rl, hl in zip(self.attachments, self._r_local, self._h_local)]
+    @property
+    def force_world(self) -> np.ndarray:
+        """The last evaluated force of the human on each cuff [N], `world`, rows CUFF_NAMES (a view)."""
+        return self._F.reshape(-1, 3)
+
+    def point_pairs(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """World positions [m] (r, h) of each strap's robot and human ends at the last evaluation."""
+        return [(self._pr[rows].copy(), self._ph[rows].copy()) for rows in self._rows]
 
     def evaluate(self, robot_model: pin.Model, robot_data: pin.Data, v_robot: np.ndarray,
                  human_model: pin.Model, human_data: pin.Data, v_human: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray]:
         """(τ_robot [N·m | N] (9), τ_human [N·m] (4)) of the straps; forces kept in ``force_world``."""
+        if self._Jr is None:
+            self._Jr = np.zeros((len(self._pr), robot_model.nv))
+            self._Jh = np.zeros((len(self._ph), human_model.nv))
+        for i, (fr, fh, rows) in enumerate(zip(self.robot_frames, self.human_frames, self._rows)):
+            self._Jr[rows] = pin.getFrameJacobian(robot_model, robot_data, fr, _LWA)[:3]
+            M = pin.updateFramePlacement(robot_model, robot_data, fr)
+            self._pr[rows] = M.translation
+            self._rotations[i] = M.rotation
+            self._Jh[rows] = pin.getFrameJacobian(human_model, human_data, fh, _LWA)[:3]
+            self._ph[rows] = pin.updateFramePlacement(human_model, human_data, fh).translation
         k, c = self.params.stiffness, self.params.damping
-        tau_r = np.zeros(robot_model.nv)
-        tau_h = np.zeros(human_model.nv)
-        for i, (a, rl, hl) in enumerate(zip(self.attachments, self._r_local, self._h_local)):
-            Jr, r = point_jacobian(robot_model, robot_data, a.robot_joint, rl)
-            Jh, h = point_jacobian(human_model, human_data, a.human_joint, hl)
-            F = k * (h - r) + c * (Jh @ v_human - Jr @ v_robot)
-            self.force_world[i] = F
-            tau_r += Jr.T @ F
-            tau_h -= Jh.T @ F
-        return tau_r, tau_h
+        self._F = F = k * (self._ph - self._pr) + c * (self._Jh @ v_human - self._Jr @ v_robot)
+        return self._Jr.T @ F, -(self._Jh.T @ F)
 
-    def forces(self, robot_data: pin.Data) -> CuffForces:
-        """The last evaluated forces on the robot [N], in `world` and in each URDF cuff frame."""
-        local = np.array([(robot_data.oMi[a.robot_joint].rotation @ R).T @ F
-                          for a, R, F in zip(self.attachments, self._frame_rotation, self.force_world)])
-        return CuffForces(world=self.force_world.copy(), local=local)
-
+    def local_forces(self) -> np.ndarray:
+        """The last evaluated forces on the robot in the cuff (sensor) frames [N], rows CUFF_NAMES."""
+        return np.array([self._F[rows] @ R for rows, R in zip(self._rows, self._rotations)])

@@ -139,6 +139,8 @@ class ExoDynamics:
         self.coulomb_velocity = np.array([d.coulomb_velocity for d in drives])
         self.lower, self.upper = exo.limits()
         self.effort = self.model.effortLimit.copy()
+        self._neg_effort = -self.effort
+        self._inv_coulomb_velocity = 1.0 / self.coulomb_velocity
         w = self.params.stop_frequency
         self.stop_stiffness = self.armature * w * w
         self.stop_damping = 2.0 * self.params.stop_damping_ratio * w * self.armature
@@ -150,28 +152,43 @@ class ExoDynamics:
         """A private ExoModel of ``urdf_xml`` (its armature is set here, so it is not shared)."""
         return cls(ExoModel(urdf_xml), params)
 
+    def refresh_data(self) -> None:
+        """Create the Pinocchio Data anew (after frames were added to the model); ExoModel shares it."""
+        self.data = self.exo.data = self.model.createData()
+
     # --- parts of the joint torque ------------------------------------------------------------
     def saturate(self, tau_command: np.ndarray) -> np.ndarray:
         """The torque the motors deliver [N·m | N]: the command clipped at ±effort (URDF)."""
-        return np.clip(tau_command, -self.effort, self.effort)
+        return np.minimum(np.maximum(tau_command, self._neg_effort), self.effort)
 
     def friction_torque(self, v: np.ndarray) -> np.ndarray:
         """Joint friction [N·m | N] at velocity v: −b·v − F_c·tanh(v / v_s)."""
-        return -self.viscous * v - self.coulomb * np.tanh(v / self.coulomb_velocity)
+        return -self.viscous * v - self.coulomb * np.tanh(v * self._inv_coulomb_velocity)
 
     def stop_torque(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Joint-limit stop torque [N·m | N]: spring-damper beyond the limits, pushing back only."""
-        below = np.minimum(q - self.lower, 0.0)
-        above = np.maximum(q - self.upper, 0.0)
-        pen = below + above
+        pen = q - np.minimum(np.maximum(q, self.lower), self.upper)   # 0 inside the limits
+        return self._stop(pen, v)
+
+    def _stop(self, pen: np.ndarray, v: np.ndarray) -> np.ndarray:
         tau = -self.stop_stiffness * pen - (pen != 0.0) * self.stop_damping * v
-        return np.where(below < 0.0, np.maximum(tau, 0.0), np.where(above > 0.0, np.minimum(tau, 0.0), 0.0))
+        return tau * (tau * pen <= 0.0)   # a stop pushes out of the limit, it never pulls in
+
+    def joint_torque(self, q: np.ndarray, v: np.ndarray, tau_command: np.ndarray) -> np.ndarray:
+        """Saturated motor torque + friction + stops [N·m | N] (the drives' share of the joint torque)."""
+        tau = np.minimum(np.maximum(tau_command, self._neg_effort), self.effort)
+        tau -= self.viscous * v
+        tau -= self.coulomb * np.tanh(v * self._inv_coulomb_velocity)
+        pen = q - np.minimum(np.maximum(q, self.lower), self.upper)
+        if pen @ pen > 0.0:   # most steps are inside every limit
+            tau += self._stop(pen, v)
+        return tau
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau_command: np.ndarray,
                      tau_external: np.ndarray | None = None) -> np.ndarray:
         """Joint accelerations [rad/s² | m/s²]: ABA with saturated motor torque, friction, stops,
         gravity and the external joint torque ``tau_external`` (e.g. Jᵀ·F of the cuffs)."""
-        tau = self.saturate(tau_command) + self.friction_torque(v) + self.stop_torque(q, v)
+        tau = self.joint_torque(q, v, tau_command)
         if tau_external is not None:
             tau += tau_external
         return pin.aba(self.model, self.data, q, v, tau)
@@ -197,12 +214,18 @@ class ExoDynamics:
         return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
 
 
+_ZEROS9 = np.zeros(9)
+
+
 def check_joint_vector(what: str, values) -> np.ndarray:
     """Raise InvalidInput unless ``values`` is 9 finite numbers (joint1 … joint9); return the array."""
-    arr = np.asarray(values, dtype=float)
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInput(what, values, 'must be 9 numbers (joint1 … joint9)') from None
     if arr.shape != (9,):
         raise InvalidInput(what, arr.shape, 'needs 9 values (joint1 … joint9)')
-    if not np.all(np.isfinite(arr)):
+    if not arr @ _ZEROS9 == 0.0:   # 0·x is 0 for every finite x, NaN for NaN and ±inf
         raise InvalidInput(what, arr.tolist(), 'must be finite (no NaN or infinity)')
     return arr
 

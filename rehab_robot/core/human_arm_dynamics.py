@@ -126,8 +126,7 @@ class HumanArmDynamics:
     """Forward dynamics of the patient's arm: passive joints, gravity, external joint torques.
 
     Holds the Pinocchio model/data and precomputed frame ids; it has no state of its own (the plant
-    owns q, v). After ``update_kinematics(q, v)`` the data holds joint placements and velocities for
-    ``point``/``point_velocity``/``point_jacobian``.
+    owns q, v). After ``update_kinematics(q)`` the data holds joint placements and Jacobians.
     """
 
     def __init__(self, profile: PatientProfile, params: HumanArmParams | None = None):
@@ -147,9 +146,13 @@ class HumanArmDynamics:
         self.forearm_joint = self.model.getJointId('elbow_flexion')
         self.frame_ids = {name: self.model.getFrameId(name) for name in ('shoulder', 'elbow', 'wrist')}
 
+    def refresh_data(self) -> None:
+        """Create the Pinocchio Data anew (after frames were added to the model)."""
+        self.data = self.model.createData()
+
     # --- kinematics ---------------------------------------------------------------------------
     def update_kinematics(self, q: np.ndarray) -> None:
-        """Joint placements and Jacobians at q [rad] into self.data (for core.point_kinematics)."""
+        """Joint placements and Jacobians at q [rad] into self.data."""
         pin.computeJointJacobians(self.model, self.data, q)
 
     def joint_points(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -158,26 +161,15 @@ class HumanArmDynamics:
         pin.updateFramePlacements(self.model, self.data)
         return tuple(self.data.oMf[self.frame_ids[n]].translation.copy() for n in ('shoulder', 'elbow', 'wrist'))
 
-    def to_local(self, joint: int, point_world: np.ndarray) -> np.ndarray:
-        """``point_world`` [m] expressed in the body frame of ``joint`` (after update_kinematics)."""
-        return self.data.oMi[joint].actInv(point_world)
-
-    def point(self, joint: int, local: np.ndarray) -> np.ndarray:
-        """World position [m] of the body point ``local`` of ``joint`` (after update_kinematics)."""
-        return self.data.oMi[joint].act(local)
-
     # --- dynamics -----------------------------------------------------------------------------
     def passive_torque(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Passive joint torques [N·m] of the relaxed arm at (q [rad], v [rad/s]): spring, damping, stops."""
         tau = -self._k * (q - self._neutral) - self._b * v
-        below = np.minimum(q - self._lower, 0.0)
-        above = np.maximum(q - self._upper, 0.0)
-        pen = below + above
-        inside = pen != 0.0
-        # A stop only pushes: its damping acts while penetrating, and never pulls the joint inward.
-        stop = -self._k_stop * pen - inside * self._b_stop * v
-        stop = np.where(below < 0.0, np.maximum(stop, 0.0), np.where(above > 0.0, np.minimum(stop, 0.0), 0.0))
-        return tau + stop
+        pen = q - np.minimum(np.maximum(q, self._lower), self._upper)   # 0 inside the range of motion
+        if pen @ pen > 0.0:
+            stop = -self._k_stop * pen - (pen != 0.0) * self._b_stop * v
+            tau += stop * (stop * pen <= 0.0)   # a stop pushes back, never pulls in
+        return tau
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Joint accelerations [rad/s²] under gravity and total joint torque ``tau`` [N·m] (ABA)."""

@@ -20,7 +20,8 @@ shoulder's three joint torques are turned into the muscles' moment in `world`, i
 (humeral rotation, no channel records it) removed; each movement of config/emg_muscles.yaml has a
 drive = max(0, ±component)/max_torque (MOVEMENT_DRIVES: flexion/extension about x, abduction/
 adduction about −y, horizontal abduction/adduction about −z, elbow flexion/extension), and each
-channel's muscle takes the largest drive of the movements it serves, clipped to [0, 1]. So the
+channel's muscle adds up the drives of the movements it serves (a muscle that helps two moments
+works for both), clipped to [0, 1]. So the
 posture decides whether raising the arm sideways is abduction (arm down) or horizontal abduction (arm
 forward), as it does for the real deltoid. A relaxed, unimpaired patient's muscles are silent.
 """
@@ -37,7 +38,6 @@ from .emg_trigger import EmgMuscleMap
 from .errors import ConfigurationError, InvalidInput
 from .human_arm_dynamics import NQ_HUMAN, HumanArmDynamics
 from .patient_profile import PatientProfile
-from .point_kinematics import point_jacobian
 
 #: What performs each movement of config/emg_muscles.yaml: (quantity, sign). Quantities are the
 #: shoulder's muscle moment m (world [N·m], its component along the upper arm — axial rotation —
@@ -55,9 +55,8 @@ MOVEMENT_DRIVES = {
 }
 #: The joints the stretch reflex and the tremor act on (indices into the human joints).
 REFLEX_JOINTS = (0, 1, 3)
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 TREMOR_JOINTS = (0, 3)
-#: Shoulder joint axes in their own body frames (core/human_arm_dynamics.py).
-_SHOULDER_AXES = (np.array([1.0, 0.0, 0.0]), np.array([0.0, -1.0, 0.0]), np.array([0.0, 0.0, 1.0]))
 
 
 class Intent(enum.Enum):
@@ -144,11 +143,11 @@ class PatientModel:
         self._tremor_phase = tremor_phase
         self._reflex = np.zeros(NQ_HUMAN)
         self._reflex[list(REFLEX_JOINTS)] = params.spasticity * params.reflex_gain
-        self._elbow_joint = human.forearm_joint
-        self._shoulder_joints = tuple(human.model.getJointId(n) for n in
-                                      ('shoulder_flexion', 'shoulder_abduction', 'shoulder_rotation'))
-        self._origin = np.zeros(3)
-        self._wrist_local = np.array([0.0, 0.0, -human.profile.forearm_length])
+        self._elbow_frame = human.frame_ids['elbow']
+        self._wrist_frame = human.frame_ids['wrist']
+        self._impaired = bool(params.spasticity > 0.0 or params.tremor_amplitude > 0.0)
+        self._zeros = np.zeros(NQ_HUMAN)
+        self._zeros.flags.writeable = False
         self.target_elbow: np.ndarray | None = None
         self.target_wrist: np.ndarray | None = None
 
@@ -167,41 +166,47 @@ class PatientModel:
         if p.intent is not Intent.FOLLOWING or self.target_wrist is None or p.strength == 0.0:
             return np.zeros(NQ_HUMAN)
         model, data = self.human.model, self.human.data
-        Je, e = point_jacobian(model, data, self._elbow_joint, self._origin)
-        Jw, w = point_jacobian(model, data, self._elbow_joint, self._wrist_local)
+        Je = pin.getFrameJacobian(model, data, self._elbow_frame, _LWA)[:3]
+        Jw = pin.getFrameJacobian(model, data, self._wrist_frame, _LWA)[:3]
+        e = pin.updateFramePlacement(model, data, self._elbow_frame).translation
+        w = pin.updateFramePlacement(model, data, self._wrist_frame).translation
         Fe = p.elbow_stiffness * (self.target_elbow - e) - p.elbow_damping * (Je @ v)
         Fw = p.wrist_stiffness * (self.target_wrist - w) - p.wrist_damping * (Jw @ v)
         tau = Je.T @ Fe + Jw.T @ Fw + pin.computeGeneralizedGravity(model, data, q)
-        return np.clip(p.strength * tau, -self._limit, self._limit)
+        tau *= p.strength
+        return np.minimum(np.maximum(tau, -self._limit), self._limit)
 
     def involuntary_torque(self, t: float, v: np.ndarray) -> np.ndarray:
         """Stretch-reflex and tremor torques [N·m] at time t [s], velocity v [rad/s]."""
+        if not self._impaired:
+            return self._zeros
         excess = np.maximum(np.abs(v) - self.params.reflex_threshold, 0.0)
         reflex = -self._reflex * np.sign(v) * excess
         return reflex + self._tremor * math.sin(self._tremor_omega * t + self._tremor_phase)
 
-    def activation(self, active_torque: np.ndarray) -> np.ndarray:
-        """Activation [0, 1] per EMG channel from the muscles' joint torques [N·m] (needs
-        human.update_kinematics at the current pose)."""
-        data = self.human.data
-        a = [data.oMi[j].rotation @ ax for j, ax in zip(self._shoulder_joints, _SHOULDER_AXES)]
-        m = _solve_moment(a[0], a[1], a[2], active_torque[0], active_torque[1], active_torque[2])
-        u = data.oMi[self._elbow_joint].translation - data.oMi[self._shoulder_joints[0]].translation
-        u = u / math.sqrt(u @ u)
-        m = m - (m @ u) * u
+    def activation(self, active_torque: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Activation [0, 1] per EMG channel from the muscles' joint torques [N·m] at pose q [rad]."""
+        m = shoulder_moment(q, active_torque)
         quantities = np.array([m[0], -m[1], -m[2], active_torque[3]])
         drive = np.maximum(self._sign * quantities[self._quantity], 0.0) / self._full
-        return np.minimum((self._mask * drive).max(axis=1), 1.0)
+        return np.minimum(self._mask @ drive, 1.0)
 
 
-def _solve_moment(a0, a1, a2, t0, t1, t2) -> np.ndarray:
-    """m with a_i·m = t_i (Cramer's rule with cross products; a_i not coplanar)."""
-    c12, c20, c01 = _cross(a1, a2), _cross(a2, a0), _cross(a0, a1)
-    det = a0 @ c12
+def shoulder_moment(q, tau) -> tuple[float, float, float]:
+    """The shoulder muscles' moment m in `world` [N·m] without its axial part (humeral rotation).
+
+    The shoulder axes at q (core/human_arm_dynamics.py) are a0 = x, a1 = Rx(q0)·(−y) and a2 = −u
+    (u the upper arm's direction, u ⊥ a1). The full moment M has a_j·M = τ_j, so M·u = −τ2 and
+    m = M + τ2·u satisfies a0·m = τ0 + τ2·(a0·u), a1·m = τ1, u·m = 0: solved here by hand (plain
+    floats: this runs every step).
+    """
+    c0, s0, c1, s1 = math.cos(q[0]), math.sin(q[0]), math.cos(q[1]), math.sin(q[1])
+    a1y, a1z = -c0, -s0
+    ux, uy, uz = s1, c1 * s0, -c1 * c0
+    mx = float(tau[0]) + float(tau[2]) * ux        # a0 = (1, 0, 0) picks m_x
+    # a1y·my + a1z·mz = τ1 and uy·my + uz·mz = −ux·mx
+    r1, r2 = float(tau[1]), -ux * mx
+    det = a1y * uz - a1z * uy                      # = c1: zero only with the arm straight sideways
     if not abs(det) > 1e-9:
-        return np.zeros(3)   # gimbal lock: the shoulder axes are coplanar, moment undefined
-    return (t0 * c12 + t1 * c20 + t2 * c01) / det
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+        return 0.0, 0.0, 0.0                       # gimbal lock: the moment is undefined
+    return mx, (r1 * uz - a1z * r2) / det, (a1y * r2 - r1 * uy) / det

@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import circle_task, human_arm
-from .cuffs import CUFF_NAMES, ROBOT_CUFF_FRAMES, CuffCoupling, CuffParams, attach
+from .cuffs import CUFF_NAMES, ROBOT_CUFF_FRAMES, CuffCoupling, CuffParams, add_strap_frames, attach
 from .dh import ExoGeometry
 from .emg_synth import EmgSynthesizer, activation_to_rms
 from .emg_trigger import EmgMuscleMap
@@ -49,6 +49,7 @@ from .patient import PatientModel, PatientParams
 from .patient_profile import PatientProfile
 
 DT = 1e-3  # [s]
+_ZEROS9, _ZEROS4 = np.zeros(9), np.zeros(4)
 
 
 class SimulationDiverged(RehabRobotError):
@@ -80,12 +81,19 @@ class SensorParams:
 
 @dataclass(frozen=True, kw_only=True)
 class EmgParams:
-    """EMG amplitude per channel: rest floor and full-activation RMS [µV]; mains hum [µV, Hz]."""
+    """EMG amplitude per channel: rest floor and full-activation RMS [µV]; mains hum [µV, Hz];
+    ``samples_per_step`` samples per 1 ms step (2 = 2 kHz), delivered every ``block_steps`` steps.
+
+    The amplifier delivers blocks (10 ms by default, as USB/wireless EMG amplifiers do): each step's
+    activation sets the RMS of its own samples, but the samples come out with the sample of the
+    block's last step. Blocks amortise the band-pass filter's per-call cost (~60 µs, whatever the size).
+    """
     rest_rms: float = 3.0
     max_rms: float = 250.0
     hum_amplitude: float = 0.0
     mains_hz: float = 50.0
     samples_per_step: int = 2
+    block_steps: int = 10
 
     def __post_init__(self) -> None:
         if not 0.0 < self.rest_rms < self.max_rms <= 5000.0:
@@ -93,6 +101,8 @@ class EmgParams:
                                      'need 0 < rest_rms < max_rms ≤ 5000 µV')
         if not 1 <= self.samples_per_step <= 10:
             raise ConfigurationError('samples_per_step', self.samples_per_step, 'must be within [1, 10]')
+        if not 1 <= self.block_steps <= 1000:
+            raise ConfigurationError('block_steps', self.block_steps, 'must be within [1, 1000]')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -120,7 +130,8 @@ class PlantSample:
     """What the hardware reports at time ``t`` [s], and the truth for metrics.
 
     q [m | rad] (encoders), v [m/s | rad/s] (drive estimate), joint1 … joint9; bridge [V] per force
-    sensor (PlantParams.force_sensors order); emg [µV] (samples_per_step × channels); shoulder, elbow,
+    sensor (PlantParams.force_sensors order); emg [µV] (samples × channels: a whole block on a
+    block's last step, else no rows; the block's first sample is at t − (block_steps − 1)·dt); shoulder, elbow,
     wrist [m] (true human pose, `world`); cuff_force [N] (true force of the human on each cuff,
     `world`, rows CUFF_NAMES); activation [0, 1] per EMG channel.
     """
@@ -163,7 +174,10 @@ class Plant:
         rm, rd, hm, hd = self.robot.model, self.robot.data, self.human.model, self.human.data
         pin.forwardKinematics(rm, rd, self.q_robot)
         pin.forwardKinematics(hm, hd, self.q_human)
-        self.cuffs = CuffCoupling(rm, attach(rm, rd, hm, hd, geometry.l_hr), p.cuffs)
+        self.attachments = attach(rm, rd, hm, hd, geometry.l_hr)
+        self.cuffs = CuffCoupling(*add_strap_frames(rm, hm, self.attachments), p.cuffs)
+        self.robot.refresh_data()
+        self.human.refresh_data()
         tremor_phase = float(np.random.default_rng(seeds[2]).uniform(0.0, 2.0 * math.pi))
         self.patient = PatientModel(p.patient, self.human, self.q_human, muscle_map, tremor_phase)
         self.channels = muscle_map.channels
@@ -172,11 +186,15 @@ class Plant:
                                   seed=int(seeds[1].generate_state(1)[0]))
         specs = p.force_sensors
         cuff_row = {frame: CUFF_NAMES.index(name) for name, frame in ROBOT_CUFF_FRAMES.items()}
-        self._sensor_row = np.array([cuff_row[s.cuff] for s in specs])
-        self._sensor_dir = np.array([s.direction for s in specs])
+        # sensor k reads direction_k · (force in its cuff's frame): a (sensors × 3·cuffs) matrix
+        self._sensor_matrix = np.zeros((len(specs), 3 * len(CUFF_NAMES)))
+        for k, spec in enumerate(specs):
+            row = cuff_row[spec.cuff]
+            self._sensor_matrix[k, 3 * row:3 * row + 3] = spec.direction
         self._bridge_offset = p.sensors.bridge_offset * self._rng.standard_normal(len(specs))
         self._q_step = np.full(9, 2.0 * math.pi / p.sensors.counts_per_rev)
         self._q_step[0] = p.sensors.prismatic_resolution if p.sensors.prismatic_resolution > 0 else 1e-12
+        self._inv_q_step = 1.0 / self._q_step
         self._frames = {n: self.human.frame_ids[n] for n in ('shoulder', 'elbow', 'wrist')}
         self._wrist_local = np.array([0.0, 0.0, -profile.forearm_length])
         self.t = 0.0
@@ -185,6 +203,9 @@ class Plant:
         self._tau_cuff_robot = np.zeros(9)
         self._tau_human = np.zeros(4)
         self._activation = np.zeros(len(self.channels))
+        e = p.emg
+        self._activation_block = np.empty((e.block_steps, len(self.channels)))
+        self._no_emg = np.empty((0, len(self.channels)))
 
     # --- inputs --------------------------------------------------------------------------------
     def set_patient_target(self, elbow, wrist) -> None:
@@ -200,7 +221,7 @@ class Plant:
         tau_r, tau_h = self.cuffs.evaluate(rm, rd, self.v_robot, hm, hd, self.v_human)
         voluntary = self.patient.voluntary_torque(self.q_human, self.v_human)
         active = voluntary + self.patient.involuntary_torque(self.t, self.v_human)
-        self._activation = self.patient.activation(active)
+        self._activation = self.patient.activation(active, self.q_human)
         self._tau_cuff_robot = tau_r
         self._tau_human = tau_h + active + self.human.passive_torque(self.q_human, self.v_human)
 
@@ -208,21 +229,27 @@ class Plant:
         """The sensors at the evaluated state (draws this cycle's noise and EMG)."""
         s = self.params.sensors
         rng = self._rng
-        q_meas = np.round(self.q_robot / self._q_step) * self._q_step
+        q_meas = np.rint(self.q_robot * self._inv_q_step) * self._q_step
         v_meas = self.v_robot + s.velocity_noise * rng.standard_normal(9)
-        forces = self.cuffs.forces(self.robot.data)
-        along = np.einsum('ij,ij->i', forces.local[self._sensor_row], self._sensor_dir)
+        # each sensor reads its cuff's force along its direction (force_sensors.ideal_raw's model,
+        # with the cuff rotations this step already has)
+        along = self._sensor_matrix @ self.cuffs.local_forces().ravel()
         bridge = force_to_raw(self.params.force_sensors, along) + self._bridge_offset \
             + s.bridge_noise * rng.standard_normal(len(along))
         e = self.params.emg
-        rms = activation_to_rms(self._activation, e.rest_rms, e.max_rms)
-        emg = self.emg.generate(np.broadcast_to(rms, (e.samples_per_step, len(rms))))
+        k = self._steps % e.block_steps
+        self._activation_block[k] = self._activation
+        if k + 1 == e.block_steps:
+            rms = activation_to_rms(self._activation_block, e.rest_rms, e.max_rms)
+            emg = self.emg.generate(np.repeat(rms, e.samples_per_step, axis=0))
+        else:
+            emg = self._no_emg
         hd = self.human.data
         S = hd.oMi[1].translation.copy()
         E = hd.oMi[self.human.forearm_joint].translation.copy()
         W = hd.oMi[self.human.forearm_joint].act(self._wrist_local)
         return PlantSample(t=self.t, q=q_meas, v=v_meas, bridge=bridge, emg=emg, shoulder=S, elbow=E,
-                           wrist=W, cuff_force=forces.world, activation=self._activation.copy())
+                           wrist=W, cuff_force=self.cuffs.force_world.copy(), activation=self._activation)
 
     def step(self, torque_command) -> PlantSample:
         """Advance by dt under ``torque_command`` (9 joint torques [N·m | N]); returns the sample of
@@ -239,7 +266,7 @@ class Plant:
         self.q_human += dt * self.v_human
         self._steps += 1
         self.t = self._steps * dt
-        if not (np.all(np.isfinite(self.q_robot)) and np.all(np.isfinite(self.q_human))):
+        if not (self.q_robot @ _ZEROS9 == 0.0 and self.q_human @ _ZEROS4 == 0.0):   # NaN or inf
             raise SimulationDiverged(self.t, self.q_robot.tolist(), self.q_human.tolist())
         return sample
 
