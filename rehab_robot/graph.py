@@ -194,10 +194,26 @@ SIM_HUMAN_POSE = TopicSpec(
     description='true simulated human arm pose: poses = shoulder, elbow, wrist (ground truth for metrics; '
                 'a real robot has none)')
 
+FORCE_INTERACTION_TORQUE = TopicSpec(
+    name='/force/interaction_torque', type_name='sensor_msgs/msg/JointState', qos=STREAM_QOS, rate_hz=500.0,
+    units='effort N·m (joint1: N)', frame='', publisher='force_sensor_driver',
+    description='interaction torque τ = Σ Jᵢᵀ Fᵢ of the trusted cuff forces, per joint, in `effort`; '
+                'header.stamp = stamp of the /force/raw sample it came from')
+FORCE_STATUS = TopicSpec(
+    name='/force/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS, rate_hz=None,
+    units='', frame='', publisher='force_sensor_driver',
+    description='one DiagnosticStatus: level OK / WARN (taring, no URDF yet) / ERROR (a sensor saturated or '
+                'overloaded); values: tare, model, <sensor> = ok|overload|saturated, excluded (from τ)')
+EMG_STATUS = TopicSpec(
+    name='/emg/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS, rate_hz=None,
+    units='', frame='', publisher='emg_preprocessor',
+    description='one DiagnosticStatus: level OK / WARN (calibrating, calibration failed) / ERROR (an '
+                'electrode fault); values: calibration, thresholds, <channel> = ok|flat|rail|mains_hum, blocked')
+
 TOPICS: tuple[TopicSpec, ...] = (
     JOINT_STATES, EMG_RAW, EMG_ENVELOPE, EMG_TRIGGER, FORCE_RAW, *FORCE_SENSOR_TOPICS, HUMAN_ARM_POSE,
     TASK_TARGET, TASK_STATUS, ROBOT_JOINT_TARGETS, JOINT_COMMANDS, CONTROLLER_STATUS, CONTROLLER_COMMAND,
-    ROBOT_DESCRIPTION, CLOCK, SIM_HUMAN_POSE)
+    ROBOT_DESCRIPTION, CLOCK, SIM_HUMAN_POSE, FORCE_INTERACTION_TORQUE, FORCE_STATUS, EMG_STATUS)
 _BY_NAME = {t.name: t for t in TOPICS}
 
 
