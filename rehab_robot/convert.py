@@ -386,3 +386,45 @@ def controller_status_msg(stamp: float, *, level: int, mode: str, armed: bool, s
                                       KeyValue(key='stop_reason', value=stop_reason)])
     return DiagnosticArray(header=Header(stamp=seconds_to_stamp(stamp)), status=[status])
 
+
+
+# ------------------------------------------------------------------------------ node diagnostics
+
+DIAGNOSTIC_LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+
+
+@dataclass(frozen=True, kw_only=True)
+class NodeStatus:
+    """One DiagnosticStatus of a node's status topic (/emg/status, /force/status)."""
+    stamp: float
+    name: str
+    level: int
+    message: str
+    values: dict[str, str]
+
+
+def status_msg(stamp: float, *, name: str, level: int, message: str, values: dict[str, str]):
+    """``diagnostic_msgs/DiagnosticArray`` holding one DiagnosticStatus (``level`` 0 OK, 1 WARN,
+    2 ERROR, 3 STALE; ``values`` key → text, in the given order)."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from std_msgs.msg import Header
+    if level not in DIAGNOSTIC_LEVELS:
+        raise InvalidInput('level', level, 'must be 0 (OK), 1 (WARN), 2 (ERROR) or 3 (STALE)')
+    bad = [k for k, v in values.items() if not isinstance(k, str) or not isinstance(v, str)]
+    if bad:
+        raise InvalidInput('status values', bad, 'keys and values must be strings')
+    status = DiagnosticStatus(level=bytes([level]), name=name, message=message, hardware_id='rehab_robot',
+                              values=[KeyValue(key=k, value=v) for k, v in values.items()])
+    return DiagnosticArray(header=Header(stamp=seconds_to_stamp(stamp)), status=[status])
+
+
+def status_from_msg(msg) -> NodeStatus:
+    """The single DiagnosticStatus of a node status message."""
+    if len(msg.status) != 1:
+        raise InvalidInput('status', len(msg.status), 'must hold exactly one DiagnosticStatus')
+    s = msg.status[0]
+    level = s.level[0] if isinstance(s.level, (bytes, bytearray)) else int(s.level)
+    if level not in DIAGNOSTIC_LEVELS:
+        raise InvalidInput('status.level', level, 'must be 0, 1, 2 or 3')
+    return NodeStatus(stamp=stamp_to_seconds(msg.header.stamp), name=s.name, level=level, message=s.message,
+                      values={kv.key: kv.value for kv in s.values})

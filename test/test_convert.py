@@ -211,3 +211,17 @@ def test_controller_status_carries_mode_armed_and_reason():
     assert msg.status[0].level == b'\x02'
     with pytest.raises(InvalidInput):
         convert.controller_status_msg(1.0, level=7, mode='x', armed=True)
+
+
+def test_node_status_round_trip_keeps_level_message_and_ordered_values():
+    values = {'calibration': 'done', 'biceps': 'flat', 'blocked': 'elbow_flexion'}
+    msg = convert.status_msg(2.5, name='emg_preprocessor', level=2, message='electrode fault', values=values)
+    got = convert.status_from_msg(msg)
+    assert (got.stamp, got.name, got.level, got.message) == (2.5, 'emg_preprocessor', 2, 'electrode fault')
+    assert list(got.values.items()) == list(values.items())
+
+
+@pytest.mark.parametrize('level, values', [(4, {}), (-1, {}), (0, {'a': 1.0})])
+def test_node_status_refuses_unknown_level_and_non_text_values(level, values):
+    with pytest.raises(InvalidInput):
+        convert.status_msg(0.0, name='n', level=level, message='', values=values)
