@@ -80,6 +80,7 @@ class NodeProcess:
     popen: subprocess.Popen
     stdout_path: Path
     stderr_path: Path
+    expect_exit: int = 0
     returncode: int | None = None
 
     def output(self) -> str:
@@ -92,7 +93,7 @@ class NodeProcess:
 
     def stop(self, sig: int = signal.SIGINT, timeout: float = STOP_TIMEOUT_S) -> int | None:
         """Send ``sig`` and wait up to ``timeout`` [s]; returns the exit code (None if still running)."""
-        if self.popen.poll() is None:
+        if self.popen.poll() is None and self.returncode is None:
             self.popen.send_signal(sig)
         try:
             self.returncode = self.popen.wait(timeout)
@@ -140,19 +141,24 @@ class TestGraph:
     def domain_id(self) -> int:
         return self.lock.domain_id
 
-    def start(self, module: str, *, params: dict | None = None, ros_args: list[str] = (),
-              name: str | None = None) -> NodeProcess:
-        """Start ``python -m <module> --ros-args -p k:=v …`` on this graph's domain."""
-        argv = [sys.executable, '-m', module, '--ros-args']
+    def start(self, module: str, *, params: dict | None = None, ros_args: list[str] = (), args: list[str] = (),
+              name: str | None = None, expect_exit: int = 0) -> NodeProcess:
+        """Start ``python -m <module> [args] --ros-args -p k:=v … [ros_args]`` on this graph's domain.
+
+        ``module`` may also be the path of a script (ending in .py). ``expect_exit`` is the exit
+        code the teardown check expects (0 unless the test makes the node fail on purpose).
+        """
+        target = [module] if module.endswith('.py') else ['-m', module]
+        argv = [sys.executable, *target, *args, '--ros-args']
         for key, value in (params or {}).items():
             argv += ['-p', f'{key}:={_param_text(value)}']
         argv += list(ros_args)
-        name = name or module.rsplit('.', 1)[-1]
+        name = name or Path(module).stem.rsplit('.', 1)[-1]
         n = len(self.processes)
         out, err = self.workdir / f'{name}_{n}.out', self.workdir / f'{name}_{n}.err'
         popen = subprocess.Popen(argv, env=self.env, cwd=self.workdir, stdout=open(out, 'wb'),
                                  stderr=open(err, 'wb'), start_new_session=True)
-        proc = NodeProcess(name=name, popen=popen, stdout_path=out, stderr_path=err)
+        proc = NodeProcess(name=name, popen=popen, stdout_path=out, stderr_path=err, expect_exit=expect_exit)
         self.processes.append(proc)
         return proc
 
@@ -177,16 +183,21 @@ class TestGraph:
         self.node.create_subscription(msg_type, topic, lambda m: got.append((m, time.monotonic())), qos, raw=raw)
         return got
 
-    def stop_all(self, sig: int = signal.SIGINT) -> dict[str, int | None]:
-        """Stop every process still running; returns name → exit code (None: did not stop in 2 s)."""
+    def stop_all(self, sig: int = signal.SIGINT) -> dict[str, tuple[int | None, int]]:
+        """Stop every process still running (all signalled at once, then each given 2 s).
+
+        Returns name#i → (exit code or None if it did not stop in time, the expected code) for
+        every process whose code differs from what was expected.
+        """
         for proc in self.processes:
             if proc.running():
                 proc.popen.send_signal(sig)
-        codes = {}
+        bad = {}
         for i, proc in enumerate(self.processes):
-            code = proc.returncode if proc.returncode is not None else proc.stop(sig)
-            codes[f'{proc.name}#{i}'] = code
-        return codes
+            code = proc.stop(sig)
+            if code != proc.expect_exit:
+                bad[f'{proc.name}#{i}'] = (code, proc.expect_exit)
+        return bad
 
     def close(self) -> None:
         """Kill whatever is left, shut the test-side node down, release the domain."""

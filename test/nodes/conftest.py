@@ -1,8 +1,8 @@
 """Fixtures for node tests: a private ROS graph per test, node processes checked at teardown.
 
 ``ros_graph`` gives a :class:`rehab_robot.testing.TestGraph` on its own locked ROS_DOMAIN_ID. At
-teardown every process still running gets SIGINT and must exit 0 within 2 s; a process that failed
-gets its output printed in the assertion message.
+teardown every process still running gets SIGINT and must exit 0 within 2 s (or the code it was
+started to expect); a process that did not gets its output printed in the assertion message.
 """
 from __future__ import annotations
 
@@ -16,9 +16,9 @@ def ros_graph(tmp_path):
     graph = TestGraph(workdir=tmp_path)
     try:
         yield graph
-        codes = graph.stop_all()
-        bad = {name: code for name, code in codes.items() if code != 0}
-        assert not bad, 'node processes did not exit 0 within 2 s of SIGINT: ' + repr(bad) + '\n' + '\n'.join(
-            p.output() for p in graph.processes)
+        bad = graph.stop_all()
+        assert not bad, ('node processes did not exit as expected within 2 s of SIGINT '
+                         '(name: (exit code, expected)): ' + repr(bad) + '\n' + '\n'.join(
+                             p.output() for p in graph.processes))
     finally:
         graph.close()
