@@ -51,13 +51,13 @@ class JointLimit:
 @dataclass(frozen=True, kw_only=True)
 class ExoGeometry:
     """The exoskeleton's dimensions [m] and the human-robot parallel distance l_hr [m]."""
-    a2: float = 0.25
-    a3: float = 0.25
+    a2: float = 0.32
+    a3: float = 0.32
     a4: float = 0.12
     d6: float = 0.32          # robot upper arm l_rse
     a7: float = 0.26          # robot forearm l_rew
     a8: float = 0.04
-    aV1: float = 0.06
+    aV1: float = 0.08
     d9: float = 0.08
     l_hr: float = 0.08        # eq. 2: robot elbow pivot offset along the elbow normal
     base_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)  # frame 0 in world [m]

@@ -30,10 +30,12 @@ def test_share_equals_the_fraction_the_single_pose_solver_solves():
     assert sum(cov.failures.values()) == 400 - solved
 
 
-def test_longer_planar_links_cover_more_and_fix_abduction():
-    wider = dataclasses.replace(SOLVER, geometry=dataclasses.replace(SOLVER.geometry, a2=0.32, a3=0.32))
-    base, better = rom_coverage(SOLVER, ARM, samples=2000), rom_coverage(wider, ARM, samples=2000)
-    assert better.share > base.share
-    assert better.failures.get('PLANAR_OUT_OF_REACH', 0) < base.failures['PLANAR_OUT_OF_REACH']
+def test_the_default_links_cover_more_than_short_ones_and_reach_full_abduction():
+    # a2 = a3 = 0.25 m (the first design) left the patient's shoulder out of the links' reach for a third
+    # of the range of motion and stopped abduction at ~61°; the default 0.32 m links fix both.
+    short = dataclasses.replace(SOLVER, geometry=dataclasses.replace(SOLVER.geometry, a2=0.25, a3=0.25))
+    base, default = rom_coverage(short, ARM, samples=2000), rom_coverage(SOLVER, ARM, samples=2000)
+    assert default.share > base.share and default.share > 0.9
+    assert default.failures.get('PLANAR_OUT_OF_REACH', 0) < base.failures['PLANAR_OUT_OF_REACH']
     key = 'abduction (elevation in the frontal plane)'
-    assert better.movements[key][1] > base.movements[key][1] + math.radians(30)
+    assert default.movements[key][1] > base.movements[key][1] + math.radians(30)
