@@ -18,6 +18,9 @@ COMMANDS = {
     'fel': 'rehab_robot.commands.fel',
     'bench': 'rehab_robot.commands.bench',
     'urdf': 'rehab_robot.commands.urdf',
+    'session': 'rehab_robot.commands.session',
+    'replay': 'rehab_robot.commands.replay',
+    'report': 'rehab_robot.commands.report',
 }
 
 
