@@ -428,3 +428,20 @@ def status_from_msg(msg) -> NodeStatus:
         raise InvalidInput('status.level', level, 'must be 0, 1, 2 or 3')
     return NodeStatus(stamp=stamp_to_seconds(msg.header.stamp), name=s.name, level=level, message=s.message,
                       values={kv.key: kv.value for kv in s.values})
+
+
+# ------------------------------------------------------------------------------ stamps, strings
+
+def with_stamp_ns(msg, ns: int):
+    """``msg`` with ``header.stamp`` set to exactly ``ns`` [ns] (a float-seconds stamp at today's Unix
+    time is only good to ~0.2 µs; a publisher whose stamps must match integer sample times uses this)."""
+    msg.header.stamp = ns_to_stamp(ns)
+    return msg
+
+
+def robot_description_msg(urdf: str):
+    """/robot_description message: the URDF text (must look like a ``<robot>`` document)."""
+    from std_msgs.msg import String
+    if not isinstance(urdf, str) or '<robot' not in urdf:
+        raise InvalidInput('robot_description', str(urdf)[:60], 'must be URDF text with a <robot> element')
+    return String(data=urdf)

@@ -225,3 +225,16 @@ def test_node_status_round_trip_keeps_level_message_and_ordered_values():
 def test_node_status_refuses_unknown_level_and_non_text_values(level, values):
     with pytest.raises(InvalidInput):
         convert.status_msg(0.0, name='n', level=level, message='', values=values)
+
+
+def test_with_stamp_ns_sets_the_exact_nanosecond_stamp():
+    ns = 1_760_000_000_123_456_789   # a Unix-time stamp float seconds cannot hold exactly
+    msg = convert.with_stamp_ns(convert.joint_state_msg(0.0, position=np.zeros(9)), ns)
+    assert convert.stamp_to_ns(msg.header.stamp) == ns
+
+
+def test_robot_description_carries_the_urdf_and_refuses_other_text():
+    urdf = '<?xml version="1.0"?><robot name="exo9"></robot>'
+    assert convert.robot_description_msg(urdf).data == urdf
+    with pytest.raises(InvalidInput):
+        convert.robot_description_msg('not a urdf')
