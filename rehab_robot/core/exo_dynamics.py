@@ -214,9 +214,6 @@ class ExoDynamics:
         return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
 
 
-_ZEROS9 = np.zeros(9)
-
-
 def check_joint_vector(what: str, values) -> np.ndarray:
     """Raise InvalidInput unless ``values`` is 9 finite numbers (joint1 … joint9); return the array."""
     try:
@@ -225,7 +222,7 @@ def check_joint_vector(what: str, values) -> np.ndarray:
         raise InvalidInput(what, values, 'must be 9 numbers (joint1 … joint9)') from None
     if arr.shape != (9,):
         raise InvalidInput(what, arr.shape, 'needs 9 values (joint1 … joint9)')
-    if not arr @ _ZEROS9 == 0.0:   # 0·x is 0 for every finite x, NaN for NaN and ±inf
+    if not np.isfinite(arr).all():
         raise InvalidInput(what, arr.tolist(), 'must be finite (no NaN or infinity)')
     return arr
 

@@ -67,11 +67,12 @@ class HumanJointPassive:
             raise ConfigurationError('neutral', self.neutral, f'must lie in [{self.lower}, {self.upper}] rad')
 
 
-#: A relaxed adult arm: ~1 N·m/rad of passive stiffness, ~0.3-0.5 N·m·s/rad of damping (the order of
-#: magnitude of published passive joint measurements), range of motion of a healthy shoulder and elbow.
+#: A relaxed adult arm: ~1 N·m/rad of passive stiffness, 0.3-1 N·m·s/rad of damping (the order of
+#: magnitude of published passive joint measurements: a dropped arm swings with a damping ratio of
+#: ~0.25 at the shoulder, ~0.5 at the elbow), range of motion of a healthy shoulder and elbow.
 DEFAULT_PASSIVE = (
-    HumanJointPassive(neutral=0.0, stiffness=1.0, damping=0.5, lower=-0.9, upper=3.0),
-    HumanJointPassive(neutral=0.1, stiffness=1.0, damping=0.5, lower=-0.5, upper=2.6),
+    HumanJointPassive(neutral=0.0, stiffness=1.0, damping=1.0, lower=-0.9, upper=3.0),
+    HumanJointPassive(neutral=0.1, stiffness=1.0, damping=1.0, lower=-0.5, upper=2.6),
     HumanJointPassive(neutral=0.0, stiffness=0.5, damping=0.2, lower=-1.3, upper=1.3),
     HumanJointPassive(neutral=0.3, stiffness=0.5, damping=0.3, lower=0.0, upper=2.5),
 )
