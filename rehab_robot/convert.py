@@ -290,6 +290,30 @@ def arm_pose_from_msg(msg, *, frame_id: str | None = WORLD_FRAME) -> ArmPose:
     return ArmPose(stamp=stamp_to_seconds(msg.header.stamp), **points)
 
 
+def wrist_orientation_from_msg(msg) -> np.ndarray:
+    """The wrist pose's orientation (x, y, z, w) of an /human/arm_pose PoseArray: the hand's rotation from
+    its neutral posture (identity = neutral; see core.wrist_orientation, which checks the unit norm)."""
+    if len(msg.poses) != len(ARM_POSE_POINTS):
+        raise InvalidInput('arm_pose.poses', len(msg.poses), 'must hold 3 poses: shoulder, elbow, wrist')
+    o = msg.poses[2].orientation
+    return _vector('arm_pose.wrist.orientation', (o.x, o.y, o.z, o.w), 4)
+
+
+def task_status_msg(text: str):
+    """/task/status message ('waiting', 'running lap k/N' or 'done'; core.task_schedule)."""
+    from std_msgs.msg import String
+
+    from .core.task_schedule import parse_status
+    parse_status(text)
+    return String(data=text)
+
+
+def task_status_from_msg(msg):
+    """The core.task_schedule.TaskStatus of a /task/status message."""
+    from .core.task_schedule import parse_status
+    return parse_status(msg.data)
+
+
 def point_msg(stamp: float, xyz, *, frame_id: str = WORLD_FRAME):
     """``geometry_msgs/PointStamped`` at ``xyz`` [m]."""
     from geometry_msgs.msg import Point, PointStamped

@@ -238,3 +238,25 @@ def test_robot_description_carries_the_urdf_and_refuses_other_text():
     assert convert.robot_description_msg(urdf).data == urdf
     with pytest.raises(InvalidInput):
         convert.robot_description_msg('not a urdf')
+
+
+def test_wrist_orientation_is_read_from_the_third_pose_and_must_be_finite():
+    msg = convert.arm_pose_msg(1.0, (0, 0, 1), (0, 0.3, 1), (0.2, 0.3, 1))
+    np.testing.assert_array_equal(convert.wrist_orientation_from_msg(msg), [0.0, 0.0, 0.0, 1.0])
+    msg.poses[2].orientation.x, msg.poses[2].orientation.w = 0.6, 0.8
+    np.testing.assert_array_equal(convert.wrist_orientation_from_msg(msg), [0.6, 0.0, 0.0, 0.8])
+    msg.poses[2].orientation.y = math.nan
+    with pytest.raises(InvalidInput, match='wrist.orientation'):
+        convert.wrist_orientation_from_msg(msg)
+    msg.poses = msg.poses[:2]
+    with pytest.raises(InvalidInput, match='3 poses'):
+        convert.wrist_orientation_from_msg(msg)
+
+
+def test_task_status_round_trip_and_refusal_of_other_text():
+    from rehab_robot.core.task_schedule import TaskPhase
+    status = convert.task_status_from_msg(convert.task_status_msg('running lap 2/3'))
+    assert (status.phase, status.lap, status.laps) == (TaskPhase.RUNNING, 2, 3)
+    assert convert.task_status_from_msg(convert.task_status_msg('done')).phase is TaskPhase.DONE
+    with pytest.raises(InvalidInput, match='task status'):
+        convert.task_status_msg('finished')
