@@ -469,3 +469,37 @@ def robot_description_msg(urdf: str):
     if not isinstance(urdf, str) or '<robot' not in urdf:
         raise InvalidInput('robot_description', str(urdf)[:60], 'must be URDF text with a <robot> element')
     return String(data=urdf)
+
+
+# ----------------------------------------------------------------------------- recorder status
+
+@dataclass(frozen=True, kw_only=True)
+class RecorderStatus:
+    """What the recorder reports: its bag, and per topic (messages recorded, publishers matched)."""
+    bag: str
+    topics: dict[str, tuple[int, int]]
+
+
+_RECORDER_VALUE = re.compile(r'(\d+) msgs, (\d+) pubs')
+
+
+def recorder_status_msg(stamp: float, status: RecorderStatus):
+    """/recorder/status message: one DiagnosticStatus named 'session_recorder', message = bag path."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from std_msgs.msg import Header
+    values = [KeyValue(key=topic, value=f'{count} msgs, {pubs} pubs') for topic, (count, pubs) in status.topics.items()]
+    return DiagnosticArray(header=Header(stamp=seconds_to_stamp(stamp)), status=[DiagnosticStatus(
+        level=bytes([0]), name='session_recorder', message=status.bag, hardware_id='rehab_robot', values=values)])
+
+
+def recorder_status_from_msg(msg) -> RecorderStatus:
+    """The RecorderStatus a /recorder/status message carries."""
+    if len(msg.status) != 1:
+        raise InvalidInput('status', len(msg.status), 'must hold one DiagnosticStatus')
+    topics = {}
+    for kv in msg.status[0].values:
+        match = _RECORDER_VALUE.fullmatch(kv.value)
+        if match is None:
+            raise InvalidInput(f'status[{kv.key}]', kv.value, "must read '<n> msgs, <m> pubs'")
+        topics[kv.key] = (int(match[1]), int(match[2]))
+    return RecorderStatus(bag=msg.status[0].message, topics=topics)

@@ -174,6 +174,11 @@ CONTROLLER_COMMAND = TopicSpec(
     name='/controller/command', type_name='std_msgs/msg/String', qos=EVENT_QOS, rate_hz=None,
     units='', frame='', publisher='operator (CLI, UI)',
     description="operator command: 'rearm', 'hold' or 'mode <name>'; the effect shows on /controller/status")
+RECORDER_STATUS = TopicSpec(
+    name='/recorder/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS, rate_hz=1.0,
+    units='', frame='', publisher='session_recorder',
+    description="one DiagnosticStatus: message = bag path; values per recorded topic: "
+                "'<topic>' = '<messages> msgs, <matched publishers> pubs'; also on every (un)match")
 ROBOT_DESCRIPTION = TopicSpec(
     name='/robot_description', type_name='std_msgs/msg/String', qos=LATCHED_QOS, rate_hz=None,
     units='', frame='', publisher='sim_hardware', description='the exoskeleton URDF', rate_note='once')

@@ -260,3 +260,12 @@ def test_task_status_round_trip_and_refusal_of_other_text():
     assert convert.task_status_from_msg(convert.task_status_msg('done')).phase is TaskPhase.DONE
     with pytest.raises(InvalidInput, match='task status'):
         convert.task_status_msg('finished')
+
+
+def test_recorder_status_round_trip():
+    status = convert.RecorderStatus(bag='bags/s1', topics={'/joint_states': (1200, 1), '/emg/raw': (0, 0)})
+    assert convert.recorder_status_from_msg(convert.recorder_status_msg(3.0, status)) == status
+    msg = convert.recorder_status_msg(3.0, status)
+    msg.status[0].values[0].value = 'lots'
+    with pytest.raises(InvalidInput):
+        convert.recorder_status_from_msg(msg)

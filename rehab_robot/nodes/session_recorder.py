@@ -9,6 +9,10 @@ topics (/robot_description) are caught when the recorder starts late. Crash safe
 writer: at most ``flush_period`` [s] is lost on SIGKILL, nothing on SIGINT/SIGTERM (exit 0, bag
 closed).
 
+Publishes /recorder/status (latched, 1 Hz and whenever a publisher (un)matches): the bag path and,
+per topic, messages recorded and publishers matched — a test or operator waits on it to know
+recording is live before the session starts.
+
 Parameters (all read-only): topics, output_dir, bag_path, flush_period, chunk_bytes, compression,
 queue_depth.
 """
@@ -24,6 +28,7 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 
 from .. import graph
 from ..bag.writer import BagWriter, WriterOptions
+from ..convert import RecorderStatus, recorder_status_msg
 from .runtime import ParamSpec, RehabNode, run_node
 
 
@@ -49,7 +54,7 @@ def parse_topic_entry(entry: str) -> tuple[str, str, graph.QosSpec]:
 
 
 PARAMS = (
-    ParamSpec(name='topics', default=[t.name for t in graph.TOPICS], read_only=True,
+    ParamSpec(name='topics', default=[t.name for t in graph.TOPICS if t is not graph.RECORDER_STATUS], read_only=True,
               description='topics to record: contract names, or /name:pkg/msg/Type for others',
               check=_topic_list_problem),
     ParamSpec(name='output_dir', default='bags', read_only=True,
@@ -93,15 +98,21 @@ class SessionRecorder(RehabNode):
         sim_time = self.get_parameter('use_sim_time').value
         self._now_ns = (lambda: self.get_clock().now().nanoseconds) if sim_time else time.time_ns
         self._subs = []
+        self._status_pub = None
         for name, type_name, qos in entries:
             self._writer.add_topic(name, type_name, qos=qos)
             self._subs.append(self.create_subscription(
                 graph.msg_class(type_name), name, self._writer_callback(name),
                 qos.to_rclpy(depth=max(qos.depth, p['queue_depth'])), raw=True,
-                event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._incompatible(name))))
-        # A steady timer: sim time may stand still, the flush deadline must not.
-        self.create_timer(p['flush_period'] / 2, self._writer.flush_if_due,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+                event_callbacks=SubscriptionEventCallbacks(incompatible_qos=self._incompatible(name),
+                                                           matched=lambda _info: self._publish_status())))
+        self._status_pub = self.create_publisher(graph.RECORDER_STATUS.msg_class(), graph.RECORDER_STATUS.name,
+                                                 graph.RECORDER_STATUS.qos.to_rclpy())
+        # Steady timers: sim time may stand still, the flush deadline must not.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(p['flush_period'] / 2, self._writer.flush_if_due, clock=steady)
+        self.create_timer(1.0 / graph.RECORDER_STATUS.rate_hz, self._publish_status, clock=steady)
+        self._publish_status()
         self.get_logger().info(f'recording {len(entries)} topics to {path}')
 
     @property
@@ -111,6 +122,14 @@ class SessionRecorder(RehabNode):
     def _writer_callback(self, topic: str):
         write, now = self._writer.write, self._now_ns
         return lambda data: write(topic, now(), data)
+
+    def _publish_status(self) -> None:
+        if self._writer is None or self._status_pub is None:
+            return
+        counts = self._writer.counts
+        topics = {sub.topic_name: (counts.get(sub.topic_name, 0), sub.get_publisher_count()) for sub in self._subs}
+        status = RecorderStatus(bag=str(self._writer.bag_dir), topics=topics)
+        self._status_pub.publish(recorder_status_msg(self._now_ns() / 1e9, status))
 
     def activity(self) -> int:
         return sum(self._writer.counts.values()) if self._writer else 0
