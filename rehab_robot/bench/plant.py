@@ -4,7 +4,8 @@ Parts, each timed alone on the plant's own objects at a state reached by simulat
 kinematics + ABA with drives), human (kinematics + passive torques + ABA), cuffs (the two straps'
 forces and Jacobian-transpose torques), patient (voluntary torque + activation), sensors (encoders,
 bridges, the EMG share of one step: one block's generation divided by its steps). The whole step is
-timed too; target ≤ 100 µs. Medians over repeated batches; ratios are measured in the same run.
+timed too; target ≤ 100 µs. Medians over repeated batches of the thread's CPU time (the wall-clock
+median is given too); ratios are measured in the same run.
 """
 from __future__ import annotations
 
@@ -17,13 +18,15 @@ import pinocchio as pin
 TARGET_US = 100.0
 
 
-def _median_us(fn, batches: int, per_batch: int) -> float:
+def _median_us(fn, batches: int, per_batch: int, clock=time.thread_time) -> float:
+    """Median over batches of the mean time per call [µs]. The default clock is this thread's CPU
+    time: the machine is shared, and a step's cost should not include the time it waited for a core."""
     times = []
     for _ in range(batches):
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(per_batch):
             fn()
-        times.append((time.perf_counter() - t0) / per_batch)
+        times.append((clock() - t0) / per_batch)
     return statistics.median(times) * 1e6
 
 
@@ -74,6 +77,7 @@ def run(quick: bool = False) -> dict:
              for name, fn in (('robot_aba', robot), ('human', human), ('cuffs', cuffs), ('patient', patient))}
     parts['emg_per_step'] = _median_us(emg_block, batches, max(10, per_batch // 10)) / params.emg.block_steps
     whole = _median_us(step, batches, per_batch)
+    wall = _median_us(step, batches, per_batch, clock=time.perf_counter)
     return {
         'benchmark': 'plant',
         'step_us_median': round(whole, 2),
@@ -82,7 +86,8 @@ def run(quick: bool = False) -> dict:
         'parts_us_median': {k: round(v, 2) for k, v in parts.items()},
         'parts_share_of_step': {k: round(v / whole, 3) for k, v in parts.items()},
         'rest_of_step_us': round(whole - sum(parts.values()), 2),
-        'steps_per_second': round(1e6 / whole),
-        'real_time_factor': round(1e3 / whole, 2),
+        'step_us_median_wall_clock': round(wall, 2),
+        'real_time_factor_wall_clock': round(1e3 / wall, 2),
+        'clock': 'thread CPU time (wall clock also given: it includes waiting for a shared core)',
         'batches': batches, 'steps_per_batch': per_batch,
     }

@@ -148,6 +148,11 @@ class PatientModel:
         self._impaired = bool(params.spasticity > 0.0 or params.tremor_amplitude > 0.0)
         self._zeros = np.zeros(NQ_HUMAN)
         self._zeros.flags.writeable = False
+        self._J_points = np.zeros((6, NQ_HUMAN))
+        self._x_points = np.zeros(6)
+        self._stiffness = np.repeat([params.elbow_stiffness, params.wrist_stiffness], 3)
+        self._damping = np.repeat([params.elbow_damping, params.wrist_damping], 3)
+        self._target = np.zeros(6)
         self.target_elbow: np.ndarray | None = None
         self.target_wrist: np.ndarray | None = None
 
@@ -158,6 +163,7 @@ class PatientModel:
             raise InvalidInput('patient target (elbow, wrist)', (e.tolist(), w.tolist()),
                                'must be two points of three finite numbers [m]')
         self.target_elbow, self.target_wrist = e, w
+        self._target = np.concatenate([e, w])
 
     def voluntary_torque(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Voluntary joint torques [N·m] (needs human.update_kinematics(q)): zero unless FOLLOWING
@@ -166,15 +172,21 @@ class PatientModel:
         if p.intent is not Intent.FOLLOWING or self.target_wrist is None or p.strength == 0.0:
             return np.zeros(NQ_HUMAN)
         model, data = self.human.model, self.human.data
-        Je = pin.getFrameJacobian(model, data, self._elbow_frame, _LWA)[:3]
-        Jw = pin.getFrameJacobian(model, data, self._wrist_frame, _LWA)[:3]
-        e = pin.updateFramePlacement(model, data, self._elbow_frame).translation
-        w = pin.updateFramePlacement(model, data, self._wrist_frame).translation
-        Fe = p.elbow_stiffness * (self.target_elbow - e) - p.elbow_damping * (Je @ v)
-        Fw = p.wrist_stiffness * (self.target_wrist - w) - p.wrist_damping * (Jw @ v)
-        tau = Je.T @ Fe + Jw.T @ Fw + pin.computeGeneralizedGravity(model, data, q)
+        # elbow rows 0-2, wrist rows 3-5: one stacked PD for both points
+        J, x = self._J_points, self._x_points
+        J[:3] = pin.getFrameJacobian(model, data, self._elbow_frame, _LWA)[:3]
+        J[3:] = pin.getFrameJacobian(model, data, self._wrist_frame, _LWA)[:3]
+        x[:3] = pin.updateFramePlacement(model, data, self._elbow_frame).translation
+        x[3:] = pin.updateFramePlacement(model, data, self._wrist_frame).translation
+        F = self._stiffness * (self._target - x) - self._damping * (J @ v)
+        tau = J.T @ F + pin.computeGeneralizedGravity(model, data, q)
         tau *= p.strength
         return np.minimum(np.maximum(tau, -self._limit), self._limit)
+
+    @property
+    def impaired(self) -> bool:
+        """True when spasticity or tremor make involuntary torques."""
+        return self._impaired
 
     def involuntary_torque(self, t: float, v: np.ndarray) -> np.ndarray:
         """Stretch-reflex and tremor torques [N·m] at time t [s], velocity v [rad/s]."""

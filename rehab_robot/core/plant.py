@@ -9,8 +9,10 @@ One ``Plant.step(torque_command)`` advances the coupled system by dt = 1 ms:
 3. the sensors are read at this state (sample-and-hold at the start of the cycle, as a real drive
    latches its inputs): encoders (positions quantised to ``counts_per_rev`` per turn, joint 1 to
    ``prismatic_resolution``; velocities from the drive's estimator, true + Gaussian noise), the four
-   strain-gauge bridges (cuff forces → ideal bridge signals through force_sensors' inverse model, plus
-   a constant zero offset per bridge and Gaussian noise), EMG (``samples_per_step`` = 2 samples at
+   strain-gauge bridges (each sensor's component of its cuff's force, in the cuff frame, → bridge volts
+   through force_sensors.force_to_raw's affine calibration and rail clip — the model of
+   force_sensors.ideal_raw, which test_plant checks it against — plus a constant zero offset per
+   bridge and Gaussian noise), EMG (``samples_per_step`` = 2 samples at
    2 kHz, from the activation, through emg_synth), and the true human pose S, E, W for metrics;
 4. both bodies advance with semi-implicit Euler (core/exo_dynamics.py says why): the robot under the
    saturated command, friction, stops and the straps; the arm under gravity, its passive joints, the
@@ -192,6 +194,12 @@ class Plant:
             row = cuff_row[spec.cuff]
             self._sensor_matrix[k, 3 * row:3 * row + 3] = spec.direction
         self._bridge_offset = p.sensors.bridge_offset * self._rng.standard_normal(len(specs))
+        # force_sensors.force_to_raw is affine inside the rails: take its coefficients once, so a step
+        # costs two vector operations instead of a call per sensor
+        self._raw_at_zero = force_to_raw(specs, np.zeros(len(specs)))
+        self._raw_per_newton = force_to_raw(specs, np.ones(len(specs))) - self._raw_at_zero
+        self._rail = np.array([spec.rail for spec in specs])
+        self._neg_rail = -self._rail
         self._q_step = np.full(9, 2.0 * math.pi / p.sensors.counts_per_rev)
         self._q_step[0] = p.sensors.prismatic_resolution if p.sensors.prismatic_resolution > 0 else 1e-12
         self._inv_q_step = 1.0 / self._q_step
@@ -219,8 +227,9 @@ class Plant:
         pin.computeJointJacobians(rm, rd, self.q_robot)
         pin.computeJointJacobians(hm, hd, self.q_human)
         tau_r, tau_h = self.cuffs.evaluate(rm, rd, self.v_robot, hm, hd, self.v_human)
-        voluntary = self.patient.voluntary_torque(self.q_human, self.v_human)
-        active = voluntary + self.patient.involuntary_torque(self.t, self.v_human)
+        active = self.patient.voluntary_torque(self.q_human, self.v_human)
+        if self.patient.impaired:
+            active = active + self.patient.involuntary_torque(self.t, self.v_human)
         self._activation = self.patient.activation(active, self.q_human)
         self._tau_cuff_robot = tau_r
         self._tau_human = tau_h + active + self.human.passive_torque(self.q_human, self.v_human)
@@ -228,14 +237,15 @@ class Plant:
     def _sample(self) -> PlantSample:
         """The sensors at the evaluated state (draws this cycle's noise and EMG)."""
         s = self.params.sensors
-        rng = self._rng
         q_meas = np.rint(self.q_robot * self._inv_q_step) * self._q_step
-        v_meas = self.v_robot + s.velocity_noise * rng.standard_normal(9)
+        rng = self._rng
+        noise = rng.standard_normal(9 + len(self._rail))   # one draw: velocities, then bridges
+        v_meas = self.v_robot + s.velocity_noise * noise[:9]
         # each sensor reads its cuff's force along its direction (force_sensors.ideal_raw's model,
         # with the cuff rotations this step already has)
         along = self._sensor_matrix @ self.cuffs.local_forces().ravel()
-        bridge = force_to_raw(self.params.force_sensors, along) + self._bridge_offset \
-            + s.bridge_noise * rng.standard_normal(len(along))
+        raw = np.minimum(np.maximum(self._raw_at_zero + self._raw_per_newton * along, self._neg_rail), self._rail)
+        bridge = raw + self._bridge_offset + s.bridge_noise * noise[9:]
         e = self.params.emg
         k = self._steps % e.block_steps
         self._activation_block[k] = self._activation
