@@ -102,9 +102,9 @@ def wrist_angles(shoulder, elbow, wrist, quaternion, deviation_tolerance: float)
     if not 0.0 <= deviation_tolerance <= math.pi / 2:
         raise InvalidInput('deviation_tolerance', deviation_tolerance, 'must be within [0, π/2] rad')
     R = quaternion_matrix(quaternion)
+    if np.array_equal(R, np.eye(3)):   # the usual case: exactly neutral, not neutral ± rounding, and
+        return NEUTRAL                 # no forearm frame needed (a straight elbow is the IK's to refuse)
     L = forearm_basis(shoulder, elbow, wrist)
-    if np.array_equal(R, np.eye(3)):   # the usual case: exactly neutral, not neutral ± rounding
-        return NEUTRAL
     local = L.T @ R @ L
     deviation = math.asin(min(1.0, max(-1.0, -float(local[2, 0]))))
     if not abs(deviation) <= deviation_tolerance:
