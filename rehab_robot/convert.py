@@ -378,20 +378,22 @@ def trigger_from_msg(msg, *, movements: tuple[str, ...] | None = None) -> Trigge
 # ---------------------------------------------------------------------------- controller status
 
 def controller_command_msg(text: str):
-    """/controller/command message ('rearm', 'hold' or 'mode <name>')."""
+    """/controller/command message ('rearm', 'hold', 'stop' or 'mode <name>')."""
     from std_msgs.msg import String
     parse_controller_command(text)
     return String(data=text)
 
 
 def parse_controller_command(text: str) -> tuple[str, str | None]:
-    """('rearm' | 'hold' | 'mode', argument or None) of a controller command; InvalidInput otherwise."""
+    """('rearm' | 'hold' | 'stop' | 'mode', argument or None) of a controller command; InvalidInput otherwise.
+
+    'stop' latches an operator protective stop (the controller's e-stop button)."""
     words = text.split()
-    if words in (['rearm'], ['hold']):
+    if words in (['rearm'], ['hold'], ['stop']):
         return words[0], None
     if len(words) == 2 and words[0] == 'mode' and _CHANNEL_NAME.fullmatch(words[1]):
         return 'mode', words[1]
-    raise InvalidInput('controller command', text, "must be 'rearm', 'hold' or 'mode <name>'")
+    raise InvalidInput('controller command', text, "must be 'rearm', 'hold', 'stop' or 'mode <name>'")
 
 
 def controller_status_msg(stamp: float, *, level: int, mode: str, armed: bool, stop_reason: str = '',

@@ -169,11 +169,12 @@ CONTROLLER_STATUS = TopicSpec(
     name='/controller/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS,
     rate_hz=10.0, units='', frame='', publisher='controller',
     description='one DiagnosticStatus: level OK/WARN/ERROR (ERROR = protective stop), message = why, '
-                'values: mode, armed, stop_reason')
+                'values: mode, armed, stop_reason, counters of rejected inputs')
 CONTROLLER_COMMAND = TopicSpec(
     name='/controller/command', type_name='std_msgs/msg/String', qos=EVENT_QOS, rate_hz=None,
     units='', frame='', publisher='operator (CLI, UI)',
-    description="operator command: 'rearm', 'hold' or 'mode <name>'; the effect shows on /controller/status")
+    description="operator command: 'rearm', 'hold', 'stop' or 'mode passive|active'; the effect shows on "
+                "/controller/status")
 RECORDER_STATUS = TopicSpec(
     name='/recorder/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS, rate_hz=1.0,
     units='', frame='', publisher='session_recorder',

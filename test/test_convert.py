@@ -193,7 +193,7 @@ def test_trigger_round_trip_and_non_binary_state_is_refused():
 
 
 @pytest.mark.parametrize('text, parsed', [('rearm', ('rearm', None)), ('hold', ('hold', None)),
-                                          ('mode active', ('mode', 'active'))])
+                                          ('stop', ('stop', None)), ('mode active', ('mode', 'active'))])
 def test_controller_commands_parse(text, parsed):
     assert convert.parse_controller_command(convert.controller_command_msg(text).data) == parsed
 
