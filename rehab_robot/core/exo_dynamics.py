@@ -110,13 +110,6 @@ class ExoDynamicsParams:
                     f'{drive.armature} (need dt·slope/armature ≤ 1): raise coulomb_velocity')
 
 
-@dataclass(frozen=True, kw_only=True)
-class ExoState:
-    """A snapshot of the robot: joint positions [m | rad] and velocities [m/s | rad/s], joint1 … joint9."""
-    q: tuple[float, ...]
-    v: tuple[float, ...]
-
-
 class ExoDynamics:
     """The exoskeleton's forward dynamics with drives (see module docstring). Stateless: the caller
     owns (q, v) as numpy arrays; ``step`` updates them in place."""

@@ -186,16 +186,6 @@ class HumanArmDynamics:
                      + pin.computePotentialEnergy(self.model, self.data, q))
 
 
-def check_human_state(q, v) -> None:
-    """Raise InvalidInput unless q [rad] and v [rad/s] are 4 finite numbers each."""
-    for what, x in (('human q', q), ('human v', v)):
-        arr = np.asarray(x, dtype=float)
-        if arr.shape != (NQ_HUMAN,):
-            raise InvalidInput(what, arr.shape, f'needs {NQ_HUMAN} values')
-        if not np.all(np.isfinite(arr)):
-            raise InvalidInput(what, arr.tolist(), 'must be finite')
-
-
 def hanging_pose() -> np.ndarray:
     """The relaxed neutral pose [rad] (arm hanging, slight elbow flexion)."""
     return np.array([j.neutral for j in DEFAULT_PASSIVE])

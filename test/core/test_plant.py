@@ -40,7 +40,8 @@ def test_starts_at_the_circle_pose_with_the_robot_at_its_ik_solution():
     S, E, W = circle_start_pose(PROFILE)
     for got, want in zip(plant.human_pose(), (S, E, W)):
         np.testing.assert_allclose(got, want, atol=1e-12)
-    np.testing.assert_allclose(plant.q_robot, IkSolver.for_patient(GEOMETRY, PROFILE).solve(tuple(S), tuple(E), tuple(W)))
+    ik = IkSolver.for_patient(GEOMETRY, PROFILE)
+    np.testing.assert_allclose(plant.q_robot, ik.solve(tuple(S), tuple(E), tuple(W)))
     sample = plant.step(np.zeros(9))
     np.testing.assert_allclose(sample.cuff_force, 0.0, atol=1e-9)   # the straps start relaxed
     assert sample.t == 0.0 and plant.t == pytest.approx(1e-3)
