@@ -8,4 +8,5 @@ CONSOLE_SCRIPTS = [
     'rehab-robot = rehab_robot.cli:main',
     'session_recorder = rehab_robot.nodes.session_recorder:main',
     'bag_player = rehab_robot.nodes.bag_player:main',
+    'sim_hardware = rehab_robot.nodes.sim_hardware:main',
 ]
