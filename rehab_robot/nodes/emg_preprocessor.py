@@ -57,6 +57,7 @@ from ..core.errors import ConfigurationError, InvalidInput
 from ..core.rest_window import RestWindow
 from ..core.sample_stream import BlockTiming, SampleStreamClock
 from .node_help import help_requested, usage
+from .rejection import describe_invalid
 from .runtime import ParamSpec, RehabNode, run_node
 
 NODE_NAME = 'emg_preprocessor'
@@ -360,14 +361,6 @@ class EmgPreprocessor(RehabNode):
         self.get_logger().info('parameters changed (' + ', '.join(f'{p.name}={p.value!r}' for p in params)
                                + '): pipeline rebuilt, stream state reset')
         self._publish_status(None)
-
-
-def describe_invalid(exc: InvalidInput) -> str:
-    """The rejection in one line: a large offending array is shown by its shape, not dumped."""
-    value = exc.value
-    if isinstance(value, np.ndarray) and value.size > 8:
-        value = f'<array of shape {value.shape}>'
-    return f'{exc.what} = {value}: {exc.why}'
 
 
 def _thresholds_text(channels, thresholds) -> str:
