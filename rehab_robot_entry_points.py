@@ -9,4 +9,6 @@ CONSOLE_SCRIPTS = [
     'session_recorder = rehab_robot.nodes.session_recorder:main',
     'bag_player = rehab_robot.nodes.bag_player:main',
     'sim_hardware = rehab_robot.nodes.sim_hardware:main',
+    'emg_preprocessor = rehab_robot.nodes.emg_preprocessor:main',
+    'force_sensor_driver = rehab_robot.nodes.force_sensor_driver:main',
 ]
