@@ -11,4 +11,6 @@ CONSOLE_SCRIPTS = [
     'sim_hardware = rehab_robot.nodes.sim_hardware:main',
     'emg_preprocessor = rehab_robot.nodes.emg_preprocessor:main',
     'force_sensor_driver = rehab_robot.nodes.force_sensor_driver:main',
+    'human_robot_ik = rehab_robot.nodes.human_robot_ik:main',
+    'circle_trajectory = rehab_robot.nodes.circle_trajectory:main',
 ]
