@@ -124,7 +124,7 @@ class BagWriter:
         _, record = self._channels.get(topic, (None, None))
         if record is None:
             raise InvalidInput('topic', topic, 'is not registered (add_topic first)')
-        self.write(topic, log_time_ns, _encoder(record.type_name)(msg))
+        self.write(topic, log_time_ns, serialize(record.type_name, msg))
 
     def flush_if_due(self) -> bool:
         """Flush if ``flush_period_s`` has passed since the last flush; True if it flushed."""
@@ -158,6 +158,31 @@ class BagWriter:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def serialize(type_name: str, msg) -> bytes:
+    """Exact CDR bytes of ``msg`` (interface ``type_name``), as a publisher puts them on the wire."""
+    return _encoder(type_name)(_FieldView(msg))
+
+
+class _FieldView:
+    """An rclpy message as mcap-ros2's encoder reads it: a ``byte`` field (rclpy: 1-byte bytes) as int."""
+    __slots__ = ('_msg',)
+
+    def __init__(self, msg):
+        self._msg = msg
+
+    def __getattr__(self, name):
+        value = getattr(self._msg, name)
+        if isinstance(value, bytes) and len(value) == 1:
+            return value[0]
+        if hasattr(value, 'get_fields_and_field_types'):
+            return _FieldView(value)
+        if isinstance(value, list) and value and hasattr(value[0], 'get_fields_and_field_types'):
+            return [_FieldView(v) for v in value]
+        if isinstance(value, list) and value and isinstance(value[0], bytes):
+            return b''.join(value)
+        return value
 
 
 @functools.lru_cache(maxsize=None)

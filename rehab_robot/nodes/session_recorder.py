@@ -72,6 +72,11 @@ PARAMS = (
 )
 
 
+#: Raw subscriptions on the EventsExecutor cost ~1/5 of deserialising ones on SingleThreadedExecutor
+#: (rehab-robot bench executors).
+EXECUTOR = 'events'
+
+
 def default_bag_path(output_dir: str) -> Path:
     """``<output_dir>/session_<UTC YYYYmmdd_HHMMSS>`` (with a suffix if that exists already)."""
     base = Path(output_dir) / datetime.now(timezone.utc).strftime('session_%Y%m%d_%H%M%S')
@@ -150,7 +155,7 @@ class SessionRecorder(RehabNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(SessionRecorder, args)
+    return run_node(SessionRecorder, args, executor=EXECUTOR)
 
 
 if __name__ == '__main__':

@@ -168,3 +168,22 @@ def test_uncompressed_bag_reads_the_same(tmp_path):
     written = _write_session(tmp_path / 'bag', n=5, options=WriterOptions(compression='none'))
     positions = [m.message.position for m in read_messages(tmp_path / 'bag', topics=['/joint_states'])]
     np.testing.assert_array_equal(np.array(positions), np.array(written['/joint_states']))
+
+
+def test_every_contract_type_serializes_to_bytes_rclpy_reads_back(tmp_path):
+    """serialize() handles every field kind of the contract's types (byte, nested arrays, strings)."""
+    from rclpy.serialization import deserialize_message
+    from rehab_robot.bag.writer import serialize
+    from rosbags.typesys import Stores, get_typestore
+    store = get_typestore(Stores.ROS2_JAZZY)
+    msgs = {
+        graph.CONTROLLER_STATUS: convert.controller_status_msg(1.0, level=2, mode='passive', armed=False,
+                                                               stop_reason='force'),
+        graph.HUMAN_ARM_POSE: convert.arm_pose_msg(1.0, [1, 2, 3], [4, 5, 6], [7, 8, 9]),
+        graph.EMG_TRIGGER: convert.trigger_msg(1.0, ('a', 'b'), np.array([True, False]), [1.5, 0.2]),
+        graph.CLOCK: convert.clock_msg(3.25),
+    }
+    for spec, msg in msgs.items():
+        data = serialize(spec.type_name, msg)
+        assert deserialize_message(data, spec.msg_class()) == msg, spec.name
+        store.deserialize_cdr(data, spec.type_name)      # exact size: rosbags accepts it
