@@ -251,3 +251,23 @@ def test_config_file_holds_exactly_the_declared_defaults():
     for p in PARAMS:
         assert values[p.name] == pytest.approx(p.default, abs=1e-10) if isinstance(p.default, float) \
             else values[p.name] == p.default, p.name
+
+
+def test_fed_by_circle_trajectory_every_pose_of_the_task_gets_a_target_with_its_stamp(ros_graph):
+    poses, targets = [], []
+    node = ros_graph.node
+    node.create_subscription(graph.HUMAN_ARM_POSE.msg_class(), graph.HUMAN_ARM_POSE.name, poses.append,
+                             graph.HUMAN_ARM_POSE.qos.to_rclpy(depth=1000))
+    node.create_subscription(graph.ROBOT_JOINT_TARGETS.msg_class(), graph.ROBOT_JOINT_TARGETS.name, targets.append,
+                             graph.ROBOT_JOINT_TARGETS.qos.to_rclpy(depth=1000))
+    circle_config = CONFIG.with_name('circle_trajectory.yaml')
+    ros_graph.start(MODULE, ros_args=['--params-file', str(CONFIG)])
+    ros_graph.start('rehab_robot.nodes.circle_trajectory', ros_args=[
+        '--params-file', str(circle_config), '-p', 'calibration_seconds:=0.0', '-p', 'period:=1.0',
+        '-p', 'ramp_time:=0.25'])
+    ros_graph.wait_for(lambda: len(targets) >= 150, 30.0, '150 joint targets')
+    target_stamps = [convert.stamp_to_ns(m.header.stamp) for m in targets]
+    pose_stamps = [convert.stamp_to_ns(m.header.stamp) for m in poses]
+    answered = [s for s in pose_stamps if target_stamps[0] <= s <= target_stamps[-1]]
+    assert target_stamps == answered           # one target per pose, same stamp, in order, none refused
+
