@@ -34,8 +34,8 @@ def _sample_messages() -> dict[str, bytes]:
                                                                         channels=emg, data=np.ones((1, 8)))),
         graph.EMG_TRIGGER.name: convert.trigger_msg(t, ('shoulder_flexion', 'shoulder_abduction', 'elbow_flexion'),
                                                     np.array([True, False, False]), [1.2, 0.4, 0.1]),
-        graph.FORCE_RAW.name: convert.block_msg(convert.SampleBlock(t0_ns=time.time_ns(), dt_ns=2_000_000,
-                                                                     channels=graph.FORCE_SENSORS, data=np.ones((1, 4)))),
+        graph.FORCE_RAW.name: convert.block_msg(convert.SampleBlock(
+            t0_ns=time.time_ns(), dt_ns=2_000_000, channels=graph.FORCE_SENSORS, data=np.ones((1, 4)))),
         graph.HUMAN_ARM_POSE.name: convert.arm_pose_msg(t, np.zeros(3), np.ones(3), np.ones(3)),
         graph.TASK_TARGET.name: convert.point_msg(t, np.zeros(3)),
         graph.ROBOT_JOINT_TARGETS.name: convert.joint_state_msg(t, position=z9),
