@@ -171,6 +171,14 @@ def joint_state_from_msg(msg, *, names: tuple[str, ...] = JOINT_NAMES,
     return JointSample(stamp=stamp_to_seconds(msg.header.stamp), names=tuple(names), **fields)
 
 
+def refill_effort_msg(msg, stamp_ns: int, effort) -> None:
+    """Overwrite, in place, the stamp [ns] and ``effort`` [N·m, N] (one value per name) of a JointState
+    built by :func:`joint_state_msg` (names and other fields kept); cheaper than a new message."""
+    values = _vector('effort', effort, len(msg.name))
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.effort = _float_array(values)
+
+
 def joint_command_msg(stamp: float, effort, *, names: tuple[str, ...] = JOINT_NAMES):
     """/joint_commands message: torques [N·m] (force [N] for the prismatic joint1) in ``effort``."""
     return joint_state_msg(stamp, names=names, effort=effort)
@@ -335,6 +343,16 @@ def wrench_msg(stamp: float, force, torque, *, frame_id: str):
     return WrenchStamped(header=_header(stamp, frame_id), wrench=Wrench(
         force=Vector3(x=float(f[0]), y=float(f[1]), z=float(f[2])),
         torque=Vector3(x=float(t[0]), y=float(t[1]), z=float(t[2]))))
+
+
+def refill_wrench_msg(msg, stamp_ns: int, force) -> None:
+    """Overwrite, in place, the stamp [ns] and force [N] of a WrenchStamped built by :func:`wrench_msg`
+    (frame and torque kept). For streams of hundreds of Hz: ~8× cheaper than building a new message;
+    safe to reuse once published (``publish`` serialises at once)."""
+    x, y, z = _xyz('force', force).tolist()
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    f = msg.wrench.force
+    f.x, f.y, f.z = x, y, z
 
 
 def wrench_from_msg(msg, *, frame_id: str | None = None) -> tuple[float, np.ndarray, np.ndarray]:

@@ -269,3 +269,18 @@ def test_recorder_status_round_trip():
     msg.status[0].values[0].value = 'lots'
     with pytest.raises(InvalidInput):
         convert.recorder_status_from_msg(msg)
+
+
+def test_refilled_wrench_and_effort_messages_read_back_the_new_values_and_refuse_nan():
+    wrench = convert.wrench_msg(0.0, (1.0, 2.0, 3.0), (0.5, 0.0, 0.0), frame_id='forearm_flexion_sensor')
+    convert.refill_wrench_msg(wrench, 2_000_000, (4.0, 0.0, -1.0))
+    stamp, force, torque = convert.wrench_from_msg(wrench, frame_id='forearm_flexion_sensor')
+    assert stamp == 0.002 and force.tolist() == [4.0, 0.0, -1.0] and torque.tolist() == [0.5, 0.0, 0.0]
+    joints = convert.joint_state_msg(0.0, effort=np.zeros(len(JOINT_NAMES)))
+    convert.refill_effort_msg(joints, 4_000_000, np.arange(len(JOINT_NAMES), dtype=float))
+    got = convert.joint_command_from_msg(joints)
+    assert got.stamp == 0.004 and got.effort.tolist() == list(range(len(JOINT_NAMES)))
+    with pytest.raises(InvalidInput):
+        convert.refill_wrench_msg(wrench, 0, (math.nan, 0.0, 0.0))
+    with pytest.raises(InvalidInput):
+        convert.refill_effort_msg(joints, 0, np.zeros(3))
