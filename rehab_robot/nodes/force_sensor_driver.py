@@ -39,8 +39,8 @@ import numpy as np
 from std_srvs.srv import Trigger
 
 from .. import graph
-from ..convert import (block_from_msg, joint_state_from_msg, joint_state_msg, ns_to_stamp, stamp_to_ns, status_msg,
-                       wrench_msg)
+from ..convert import (block_from_msg, joint_state_from_msg, joint_state_msg, ns_to_stamp, refill_effort_msg,
+                       refill_wrench_msg, stamp_to_ns, status_msg, wrench_msg)
 from ..core.dh import JOINT_NAMES
 from ..core.errors import InvalidInput
 from ..core.exo_model import ExoModel
@@ -54,6 +54,9 @@ from .rejection import describe_invalid
 from .runtime import ParamSpec, RehabNode, run_node
 
 NODE_NAME = 'force_sensor_driver'
+#: 1000 messages/s in: EventsExecutor (through run_node's spin_once loop) costs ~0.6× the CPU of the
+#: SingleThreadedExecutor here (`python -c 'from rehab_robot.bench.force_driver import run; print(run())'`).
+EXECUTOR = 'events'
 assert SENSOR_NAMES == graph.FORCE_SENSORS, 'core and contract must name the sensors alike'
 
 
@@ -107,7 +110,10 @@ class ForceSensorDriver(RehabNode):
         self._values = v = self.declare_params(PARAMS)
         self._specs = sensor_specs(v)
         self._directions = [np.asarray(s.direction, dtype=float) for s in self._specs]
-        self._frames = [f'{s}_sensor' for s in SENSOR_NAMES]
+        # Reused every sample (refilled in place): building 5 messages at 500 Hz costs ~6 % of a core.
+        self._wrench_msgs = [wrench_msg(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), frame_id=f'{s}_sensor')
+                             for s in SENSOR_NAMES]
+        self._tau_msg = joint_state_msg(0.0, effort=np.zeros(len(JOINT_NAMES)))
         self._dt_ns = int(round(1e9 / v['sample_rate']))
         self._new_stream()
         self._model: ExoModel | None = None
@@ -115,6 +121,7 @@ class ForceSensorDriver(RehabNode):
         self._dropped = 0
         self._last_status = None
         self._status_stamp_ns = 0
+        self._n_samples = self._n_tau = 0
 
         qos = graph.STREAM_QOS.to_rclpy()
         self._pub_wrench = [self.create_publisher(t.msg_class(), t.name, t.qos.to_rclpy())
@@ -211,6 +218,7 @@ class ForceSensorDriver(RehabNode):
             self.warn_throttled('gap', f'/force/raw: {verdict.gap_ns / 1e6:.3f} ms of samples missing before '
                                        f't0_ns={block.t0_ns}; the filter runs on')
         self._stream.accept(block.t0_ns, block.dt_ns, block.data.shape[0])
+        self._n_samples += block.data.shape[0]
         forces = self._process(block.data)
         stamp = block.t0_ns + (block.data.shape[0] - 1) * block.dt_ns
         self._publish(stamp, forces)
@@ -247,10 +255,8 @@ class ForceSensorDriver(RehabNode):
     def _publish(self, stamp_ns: int, forces: np.ndarray) -> None:
         trusted = np.array([s.trusted for s in self._status])
         if self._count % self._values['wrench_decimation'] == 0:
-            header_stamp = ns_to_stamp(stamp_ns)
-            for pub, frame, d, f in zip(self._pub_wrench, self._frames, self._directions, forces):
-                msg = wrench_msg(0.0, f * d, (0.0, 0.0, 0.0), frame_id=frame)
-                msg.header.stamp = header_stamp
+            for pub, msg, d, f in zip(self._pub_wrench, self._wrench_msgs, self._directions, forces):
+                refill_wrench_msg(msg, stamp_ns, f * d)
                 pub.publish(msg)
         self._count += 1
         if any(s is not SensorStatus.OK for s in self._status):
@@ -282,9 +288,13 @@ class ForceSensorDriver(RehabNode):
                                              f'{self._values["max_joint_state_age"]:g} s)')
             return
         tau = interaction_torque(self._model, joint[1], self._specs, forces, trusted)
-        msg = joint_state_msg(0.0, effort=tau)
-        msg.header.stamp = ns_to_stamp(stamp)
-        self._pub_tau.publish(msg)
+        refill_effort_msg(self._tau_msg, stamp, tau)
+        self._pub_tau.publish(self._tau_msg)
+        self._n_tau += 1
+
+    def close(self) -> None:
+        self.get_logger().info(f'stopping: {self._n_samples} force samples, {self._n_tau} torques published, '
+                               f'{self._dropped} messages dropped')
 
     def _publish_status(self, stamp_ns: int | None) -> None:
         """Publish /force/status if anything in it changed (``stamp_ns`` None: keep the last stamp)."""
@@ -317,7 +327,7 @@ def main(args: list[str] | None = None) -> int:
     if help_requested(sys.argv[1:] if args is None else args):
         print(usage(NODE_NAME, __doc__, PARAMS), end='')
         return 0
-    return run_node(ForceSensorDriver, args)
+    return run_node(ForceSensorDriver, args, executor=EXECUTOR)
 
 
 if __name__ == '__main__':
