@@ -21,6 +21,7 @@ from .. import graph
 from ..bag.reader import bag_topics, read_messages
 from ..convert import clock_msg
 from ..core.errors import ConfigurationError
+from .node_help import help_requested, usage
 from .runtime import ParamSpec, RehabNode, run_node
 
 PARAMS = (
@@ -137,6 +138,9 @@ def _qos(name: str):
 
 
 def main(args: list[str] | None = None) -> int:
+    if help_requested(sys.argv[1:] if args is None else args[1:]):
+        print(usage('bag_player', __doc__, PARAMS), end='')
+        return 0
     return run_node(BagPlayer, args)
 
 

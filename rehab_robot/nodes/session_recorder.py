@@ -29,6 +29,7 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from .. import graph
 from ..bag.writer import BagWriter, WriterOptions
 from ..convert import RecorderStatus, recorder_status_msg
+from .node_help import help_requested, usage
 from .runtime import ParamSpec, RehabNode, run_node
 
 
@@ -155,6 +156,9 @@ class SessionRecorder(RehabNode):
 
 
 def main(args: list[str] | None = None) -> int:
+    if help_requested(sys.argv[1:] if args is None else args[1:]):
+        print(usage('session_recorder', __doc__, PARAMS), end='')
+        return 0
     return run_node(SessionRecorder, args, executor=EXECUTOR)
 
 
