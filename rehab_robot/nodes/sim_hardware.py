@@ -181,8 +181,8 @@ class SimHardware(RehabNode):
             self.create_timer(s.tick_ns / 1e9, self._on_timer, clock=steady)
         self.get_logger().info(
             f'{"lockstep" if s.lockstep else "realtime"}: plant at 1 kHz, /joint_states every {s.tick_ns / 1e6:g} ms, '
-            f'patient {self._plant.profile.name!r} {s.intent.value} (strength {self._plant.params.patient.strength:g}), '
-            f'seed {s.seed}')
+            f'patient {self._plant.profile.name!r} {s.intent.value} '
+            f'(strength {self._plant.params.patient.strength:g}), seed {s.seed}')
 
     # --- one control tick ------------------------------------------------------------------------
     def _start_tick(self) -> None:
@@ -358,8 +358,8 @@ class SimHardware(RehabNode):
         if getattr(self, '_schedule', None) is not None:
             extra = f', {self._schedule.overruns} late timer calls, {self._schedule.skipped} ticks dropped'
         self.get_logger().info(f'stopped at t = {self._tick * self.s.tick_ns / 1e9:.3f} s: {st["ticks"]} ticks, '
-                               f'{st["no_command_ticks"]} without a command (zero torque), {st["rejected"]} commands rejected'
-                               + extra)
+                               f'{st["no_command_ticks"]} without a command (zero torque), '
+                               f'{st["rejected"]} commands rejected{extra}')
 
 
 def usage() -> str:

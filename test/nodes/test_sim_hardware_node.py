@@ -19,6 +19,7 @@ from rehab_robot import convert, graph
 from rehab_robot.config import config_path, geometry_for_patient, load_patient
 from rehab_robot.core.dh import JOINT_NAMES
 from rehab_robot.core.exo9_urdf import exo9_urdf
+from rehab_robot.core.plant import circle_start_pose
 from rehab_robot.nodes.sim_hardware import PARAMS
 from rehab_robot.testing import TestGraph
 
@@ -163,62 +164,101 @@ def _bad_command(kind: str, stamp) -> JointState:
     return JointState(header=convert.with_stamp_ns(JointState(), stamp).header, name=names, effort=effort)
 
 
-def lockstep_run(g: TestGraph, *, seed: int, policy: str, stop_signal=signal.SIGINT):
-    """Start a lockstep node, answer each /joint_states (PD; SPECIAL ticks per ``policy``) for N_TICKS
-    ticks; returns (stamps [ns], positions, velocities, efforts) and the node's output."""
-    proc = g.start(MODULE, params={**LOCKSTEP, 'seed': seed})
-    pub = g.node.create_publisher(JointState, graph.JOINT_COMMANDS.name, graph.JOINT_COMMANDS.qos.to_rclpy())
-    rows, q0 = {}, []
+class LockstepRun:
+    """A lockstep node on topics prefixed /<name>, answered from the test side: each /joint_states with
+    PD (SPECIAL ticks per ``policy``), for N_TICKS ticks; the patient shown ``target`` (elbow, wrist) on
+    /human/arm_pose every 10 ms when given. Runs share one domain and go on at the same time."""
 
-    def answer(msg):
+    USED = (graph.JOINT_STATES, graph.JOINT_COMMANDS, graph.HUMAN_ARM_POSE, graph.SIM_HUMAN_POSE)
+
+    def __init__(self, g: TestGraph, name: str, *, seed: int, policy: str, stop_signal=signal.SIGINT,
+                 target=None, params=None):
+        self.g, self.policy, self.target, self.stop_signal = g, policy, target, stop_signal
+        topic = {t.name: f'/{name}{t.name}' for t in self.USED}
+        remaps = [arg for t in self.USED for arg in ('-r', f'{t.name}:={topic[t.name]}')]
+        self.proc = g.start(MODULE, name=name, params={**LOCKSTEP, 'seed': seed, **(params or {})}, ros_args=remaps)
+        node, q = g.node, {t.name: t.qos.to_rclpy() for t in self.USED}
+        self.pub = node.create_publisher(JointState, topic[graph.JOINT_COMMANDS.name], q[graph.JOINT_COMMANDS.name])
+        self.shown = node.create_publisher(graph.HUMAN_ARM_POSE.msg_class(), topic[graph.HUMAN_ARM_POSE.name],
+                                           q[graph.HUMAN_ARM_POSE.name])
+        self.truth: list = []
+        self.subs = [node.create_subscription(graph.SIM_HUMAN_POSE.msg_class(), topic[graph.SIM_HUMAN_POSE.name],
+                                              self.truth.append, q[graph.SIM_HUMAN_POSE.name]),
+                     node.create_subscription(JointState, topic[graph.JOINT_STATES.name], self._answer,
+                                              q[graph.JOINT_STATES.name])]
+        self.rows: dict = {}
+        self.q0 = None
+
+    def _answer(self, msg) -> None:
         stamp = convert.stamp_to_ns(msg.header.stamp)
         k = stamp // TICK_NS
         if k > N_TICKS:
             return
         # the start sample is republished until answered: answer every copy, record the first
-        rows.setdefault(k, (stamp, np.array(msg.position), np.array(msg.velocity), np.array(msg.effort)))
-        q0 or q0.append(np.array(msg.position))
-        if k in SPECIAL and policy == 'silent':
+        self.rows.setdefault(k, (stamp, np.array(msg.position), np.array(msg.velocity), np.array(msg.effort)))
+        self.q0 = np.array(msg.position) if self.q0 is None else self.q0
+        if self.target is not None and stamp % 10_000_000 == 0:   # as circle_trajectory, on each 10 ms /clock
+            self.shown.publish(convert.with_stamp_ns(convert.arm_pose_msg(0.0, np.zeros(3), *self.target), stamp))
+        if k in SPECIAL and self.policy == 'silent':
             return
-        if k in SPECIAL and policy == 'bad':
-            pub.publish(_bad_command(SPECIAL[k], stamp))
+        if k in SPECIAL and self.policy == 'bad':
+            self.pub.publish(_bad_command(SPECIAL[k], stamp))
             return
-        effort = _pd(msg, q0[0]) + (PUSH if k in SPECIAL and policy == 'push' else 0.0)
-        pub.publish(convert.with_stamp_ns(convert.joint_command_msg(0.0, effort), stamp))
+        effort = _pd(msg, self.q0) + (PUSH if k in SPECIAL and self.policy == 'push' else 0.0)
+        self.pub.publish(convert.with_stamp_ns(convert.joint_command_msg(0.0, effort), stamp))
 
-    sub = g.node.create_subscription(JointState, graph.JOINT_STATES.name, answer, graph.JOINT_STATES.qos.to_rclpy())
-    try:
-        g.wait_for(lambda: N_TICKS in rows, START_TIMEOUT + 10.0, f'{N_TICKS} lockstep ticks')
-        _stop(proc, stop_signal)
-    finally:
-        g.node.destroy_subscription(sub)
-        g.node.destroy_publisher(pub)
-    assert sorted(rows) == list(range(N_TICKS + 1)), 'every tick published once, in order'
-    return [np.array([rows[k][i] for k in sorted(rows)]) for i in range(4)], proc.output()
+    @property
+    def done(self) -> bool:
+        return N_TICKS in self.rows
+
+    def finish(self):
+        """Stop the node (exit 0 checked); (stamps [ns], positions, velocities, efforts), true wrists, log."""
+        _stop(self.proc, self.stop_signal)
+        for sub in self.subs:
+            self.g.node.destroy_subscription(sub)
+        assert sorted(self.rows) == list(range(N_TICKS + 1)), 'every tick published once, in order'
+        wrist = {convert.stamp_to_ns(m.header.stamp): convert.arm_pose_from_msg(m).wrist for m in self.truth}
+        wrist = {t: w for t, w in wrist.items() if t <= N_TICKS * TICK_NS}   # past the run: zero-torque steps
+        return ([np.array([self.rows[k][i] for k in sorted(self.rows)]) for i in range(4)],
+                np.array([wrist[t] for t in sorted(wrist)]), self.proc.output())
+
+
+def _shown_target() -> tuple[np.ndarray, np.ndarray]:
+    """Elbow and wrist [m] of the circle's start pose, the wrist shown 8 cm higher."""
+    _, elbow, wrist = circle_start_pose(load_patient())
+    return elbow, wrist + np.array([0.0, 0.0, 0.08])
+
+
+CALIBRATION_TICKS = 30
 
 
 @pytest.fixture(scope='module')
 def lockstep_runs(tmp_path_factory):
-    """Four lockstep runs with seed 3 on one private domain, one after the other."""
+    """Five lockstep runs with seed 3, at the same time on one private domain."""
     g = TestGraph(workdir=tmp_path_factory.mktemp('sim_ls'))
+    runs = {'silent': dict(policy='silent'), 'silent_again': dict(policy='silent', stop_signal=signal.SIGTERM),
+            'bad': dict(policy='bad'), 'push': dict(policy='push', stop_signal=signal.SIGTERM),
+            'follow': dict(policy='silent', target=_shown_target(),
+                           params={'calibration_seconds': CALIBRATION_TICKS * TICK_NS / 1e9})}
     try:
-        yield {name: lockstep_run(g, seed=3, policy=policy, stop_signal=sig)
-               for name, policy, sig in (('silent', 'silent', signal.SIGINT), ('silent_again', 'silent', signal.SIGTERM),
-                                         ('bad', 'bad', signal.SIGINT), ('push', 'push', signal.SIGTERM))}
+        started = {name: LockstepRun(g, name, seed=3, **kwargs) for name, kwargs in runs.items()}
+        g.wait_for(lambda: all(r.done for r in started.values()), START_TIMEOUT + 20.0, f'{N_TICKS} ticks of each run')
+        yield {name: run.finish() for name, run in started.items()}
     finally:
         g.close()
 
 
 def test_same_seed_gives_bit_identical_lockstep_joint_states(lockstep_runs):
-    (a, _), (b, _) = lockstep_runs['silent'], lockstep_runs['silent_again']
+    (a, wa, _), (b, wb, _) = lockstep_runs['silent'], lockstep_runs['silent_again']
     for x, y in zip(a, b):
         assert np.array_equal(x, y)
+    assert np.array_equal(wa, wb)
     assert np.all(np.diff(a[0]) == TICK_NS) and a[0][0] == 0   # stamps are sim time, one tick apart
     assert np.std(a[2][:, 1:]) > 0.0                          # velocity noise is there, and seeded
 
 
 def test_malformed_commands_are_dropped_and_leave_the_state_as_without_them(lockstep_runs):
-    silent, (bad, log) = lockstep_runs['silent'][0], lockstep_runs['bad']
+    silent, (bad, _, log) = lockstep_runs['silent'][0], lockstep_runs['bad']
     for x, y in zip(silent, bad):
         assert np.array_equal(x, y)
     for k in SPECIAL:   # the tick after a missing answer reports zero applied torque
@@ -230,6 +270,17 @@ def test_malformed_commands_are_dropped_and_leave_the_state_as_without_them(lock
     k = min(SPECIAL) + 2
     assert np.array_equal(push[1][:k - 1], silent[1][:k - 1])
     assert np.max(np.abs(push[2][k:] - silent[2][k:])) > 0.05   # [rad/s], noise is 0.002
+
+
+def test_following_patient_rests_during_calibration_then_pulls_toward_the_shown_pose(lockstep_runs):
+    (silent, wrist_silent, _), (follow, wrist_follow, _) = lockstep_runs['silent'], lockstep_runs['follow']
+    last_rest = CALIBRATION_TICKS   # the target acts from the step after this tick's sample
+    for x, y in zip(silent, follow):
+        assert np.array_equal(x[:last_rest + 1], y[:last_rest + 1])
+    assert not np.array_equal(silent[2][last_rest + 1:], follow[2][last_rest + 1:])
+    goal = _shown_target()[1]
+    gained = np.linalg.norm(wrist_silent[-1] - goal) - np.linalg.norm(wrist_follow[-1] - goal)
+    assert gained > 0.01, f'the wrist got only {gained * 1e3:.2f} mm closer to the shown target'
 
 
 def test_lockstep_holds_without_commands_and_advances_with_a_responder(ros_graph):
