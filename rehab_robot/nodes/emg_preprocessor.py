@@ -94,7 +94,8 @@ PIPELINE_PARAMS = ('envelope_window', 'notch_hz', 'mains_hz', 'threshold_k', 'of
 
 PARAMS = (
     ParamSpec(name='patient_file', default='', read_only=True,
-              description="patient profile YAML (emg_thresholds used if it has them); '' = config/patient_default.yaml"),
+              description="patient profile YAML (its emg_thresholds, if any, skip calibration); "
+                          "'' = config/patient_default.yaml"),
     ParamSpec(name='muscles_file', default='', read_only=True,
               description="channel order and movement map YAML; '' = config/emg_muscles.yaml"),
     ParamSpec(name='calibration_seconds', default=2.0, lo=0.5, hi=600.0, read_only=True,

@@ -1,4 +1,4 @@
-"""force_sensor_driver: raw bridge signals → calibrated, tared, filtered forces → interaction torque τ = Σ Jᵢᵀ Fᵢ.
+"""force_sensor_driver: raw bridge signals → tared, filtered forces → interaction torque τ = Σ Jᵢᵀ Fᵢ.
 
 Subscribes /force/raw (Float64MultiArray blocks, samples × the 4 sensors, V; labels t0_ns, dt_ns,
 sensor names), /joint_states and /robot_description (latched URDF: the Jacobians come from the same
@@ -123,7 +123,6 @@ class ForceSensorDriver(RehabNode):
         self._status_stamp_ns = 0
         self._n_samples = self._n_tau = 0
 
-        qos = graph.STREAM_QOS.to_rclpy()
         self._pub_wrench = [self.create_publisher(t.msg_class(), t.name, t.qos.to_rclpy())
                             for t in graph.FORCE_SENSOR_TOPICS]
         tau = graph.FORCE_INTERACTION_TORQUE
@@ -132,8 +131,10 @@ class ForceSensorDriver(RehabNode):
                                                  graph.FORCE_STATUS.qos.to_rclpy())
         self.create_subscription(graph.ROBOT_DESCRIPTION.msg_class(), graph.ROBOT_DESCRIPTION.name,
                                  self._on_description, graph.ROBOT_DESCRIPTION.qos.to_rclpy())
-        self.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name, self._on_joint_state, qos)
-        self.create_subscription(graph.FORCE_RAW.msg_class(), graph.FORCE_RAW.name, self._on_raw, qos)
+        self.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name, self._on_joint_state,
+                                 graph.JOINT_STATES.qos.to_rclpy())
+        self.create_subscription(graph.FORCE_RAW.msg_class(), graph.FORCE_RAW.name, self._on_raw,
+                                 graph.FORCE_RAW.qos.to_rclpy())
         self.create_service(Trigger, '~/tare', self._on_tare)
         self._publish_status(None)
 

@@ -47,8 +47,9 @@ class Hardware:
         self.statuses = ros_graph.collect(graph.FORCE_STATUS.name, graph.FORCE_STATUS.msg_class(),
                                           graph.FORCE_STATUS.qos.to_rclpy())
         self.t0_ns = 0
-        ros_graph.wait_for(lambda: self.raw_pub.get_subscription_count() > 0 and self.js_pub.get_subscription_count() > 0
-                           and self.statuses, 20.0, 'the node to subscribe and latch /force/status')
+        ros_graph.wait_for(lambda: (self.raw_pub.get_subscription_count() > 0
+                                    and self.js_pub.get_subscription_count() > 0 and self.statuses),
+                           20.0, 'the node to subscribe and latch /force/status')
 
     def publish_urdf(self, text: str = URDF):
         spec = graph.ROBOT_DESCRIPTION
