@@ -140,3 +140,19 @@ def recover(bag_dir: os.PathLike | str, *, keep_damaged: bool = True) -> Recover
         os.replace(tmp, path)
     write_metadata(bag_dir, summary, fsync=True)
     return report
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m rehab_robot.bag.recover BAG [BAG …]``: repair bags, print what was recovered."""
+    import argparse
+    parser = argparse.ArgumentParser(prog='python -m rehab_robot.bag.recover', description=main.__doc__)
+    parser.add_argument('bags', nargs='+', help='bag directories')
+    parser.add_argument('--no-keep', action='store_true', help='do not keep the damaged original')
+    args = parser.parse_args(argv)
+    for bag in args.bags:
+        print(recover(bag, keep_damaged=not args.no_keep).describe())
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -99,3 +99,10 @@ def test_truncation_inside_a_chunk_keeps_the_chunks_before_it(tmp_path):
 def test_missing_bag_file_is_reported(tmp_path):
     with pytest.raises(FileNotFoundError):
         recover(tmp_path)
+
+
+def test_command_line_prints_the_report(killed_bag, capsys):
+    from rehab_robot.bag.recover import main
+    bag, _ = killed_bag
+    assert main([str(bag)]) == 0
+    assert str(bag) in capsys.readouterr().out
