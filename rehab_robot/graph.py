@@ -186,7 +186,7 @@ ROBOT_DESCRIPTION = TopicSpec(
 CLOCK = TopicSpec(
     name='/clock', type_name='rosgraph_msgs/msg/Clock', qos=CLOCK_QOS, rate_hz=None,
     units='s', frame='', publisher='sim_hardware / bag_player --clock',
-    description='simulation time (only in sim-time runs, use_sim_time:=true)', rate_note='every sim step')
+    description='simulation time (only in sim-time runs, use_sim_time:=true)', rate_note='100 Hz of sim time (lockstep)')
 
 TASK_STATUS = TopicSpec(
     name='/task/status', type_name='std_msgs/msg/String', qos=LATCHED_QOS, rate_hz=None,

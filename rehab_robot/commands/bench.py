@@ -3,9 +3,13 @@ from __future__ import annotations
 
 import importlib
 import json
+import pkgutil
+
+from .. import bench as _bench_package
 
 HELP = 'run a benchmark and print its figures as JSON'
-BENCHES = ('ik', 'emg', 'plant', 'loop')
+#: Every module in rehab_robot/bench is a benchmark (ik, emg, plant, loop, recorder, executors, …).
+BENCHES = tuple(sorted(m.name for m in pkgutil.iter_modules(_bench_package.__path__) if not m.name.startswith('_')))
 
 
 def add_arguments(parser) -> None:

@@ -107,6 +107,21 @@ class ExoModel:
                                      pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         return J[:, self._iv].copy()
 
+    def frame_kinematics(self, q, frames) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """(4×4 world pose, 6×n LOCAL_WORLD_ALIGNED Jacobian) of several frames from one kinematics pass.
+
+        Same values as :meth:`frame_pose` and :meth:`frame_jacobian`, at a fraction of the cost when a
+        caller needs both for several frames (the force driver at 500 Hz).
+        """
+        ids = {name: self.frame_id(name) for name in frames}
+        pin.computeJointJacobians(self.model, self.data, self._vector('q', q))
+        pin.updateFramePlacements(self.model, self.data)
+        out = {}
+        for name, fid in ids.items():
+            J = pin.getFrameJacobian(self.model, self.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            out[name] = (self.data.oMf[fid].homogeneous.copy(), J[:, self._iv].copy())
+        return out
+
     # -- dynamics ----------------------------------------------------------------------------------
     def gravity_torque(self, q) -> np.ndarray:
         """Joint torques [N·m | N] that hold the robot still against gravity at ``q``."""

@@ -231,10 +231,15 @@ def cuff_forces(model: ExoModel, q, specs, forces, trusted=None) -> dict[str, np
 def interaction_torque(model: ExoModel, q, specs, forces, trusted=None) -> np.ndarray:
     """Joint torques [N·m | N] the human applies through the cuffs: τ = Σ_cuff J_cuffᵀ F_cuff with
     the cuff frames' linear LOCAL_WORLD_ALIGNED Jacobians (joint1 … joint9 order); untrusted
-    sensors (``trusted`` False) contribute nothing."""
+    sensors (``trusted`` False) contribute nothing. One kinematics pass for every cuff."""
+    forces = _vector('sensor forces [N]', forces, len(specs))
+    trusted = np.ones(len(specs), dtype=bool) if trusted is None else np.asarray(trusted, dtype=bool)
+    kin = model.frame_kinematics(q, sorted({s.cuff for s in specs}))
     torque = np.zeros(model.n)
-    for cuff, F in cuff_forces(model, q, specs, forces, trusted).items():
-        torque += model.frame_jacobian(q, cuff)[:3].T @ F
+    for s, f, use in zip(specs, forces, trusted):
+        if use:
+            pose, J = kin[s.cuff]
+            torque += J[:3].T @ (f * (pose[:3, :3] @ np.asarray(s.direction)))
     return torque
 
 

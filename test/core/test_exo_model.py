@@ -108,3 +108,17 @@ def test_a_urdf_without_the_nine_joints_is_rejected():
     from rehab_robot.core.arm2_urdf import arm2_urdf
     with pytest.raises(InvalidInput, match='joint1'):
         ExoModel(arm2_urdf(Arm2Params()))
+
+
+def test_frame_kinematics_equals_separate_pose_and_jacobian_calls():
+    from rehab_robot.core.exo_model import ExoModel
+    from rehab_robot.core.dh import ExoGeometry
+    model = ExoModel.from_geometry(ExoGeometry())
+    rng = np.random.default_rng(7)
+    lo, hi = model.limits()
+    for _ in range(20):
+        q = rng.uniform(np.maximum(lo, -3), np.minimum(hi, 3))
+        both = model.frame_kinematics(q, ['upper_arm_cuff', 'forearm_cuff'])
+        for frame, (pose, J) in both.items():
+            np.testing.assert_allclose(pose, model.frame_pose(q, frame), atol=1e-14)
+            np.testing.assert_allclose(J, model.frame_jacobian(q, frame), atol=1e-14)
