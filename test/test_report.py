@@ -59,12 +59,14 @@ def _on(movement, t):
 
 
 def write_session(path, *, extra_radius=0.0, tremor=0.0, mode='active', with_sim=True, chunk_bytes=256 * 1024,
-                  start_ns=EPOCH_NS):
-    """A synthetic session bag at ``path`` (see the module docstring); returns its directory."""
+                  start_ns=EPOCH_NS, joint_rate=100):
+    """A synthetic session bag at ``path`` (see the module docstring); returns its directory.
+    /joint_states at ``joint_rate`` [Hz] (the graph's 500 Hz only where it matters: writing is the slow part)."""
     t100 = np.round(np.arange(0, END + 1e-9, 0.01), 6)
-    t500 = np.round(np.arange(0, END + 1e-9, 0.002), 6)
+    t500 = np.round(np.arange(0, END + 1e-9, 1.0 / joint_rate), 6)
     S, E, W = _arm(_wrist(t100, extra_radius, tremor))
     target = _wrist(t100)
+    St, Et, Wt = _arm(target)
     geometry = geometry_for_patient(PATIENT)
     q = IkSolver.for_patient(geometry, PATIENT).solve_batch(*_arm(_wrist(t500, extra_radius, tremor))).q
     topics = [graph.JOINT_STATES, graph.TASK_TARGET, graph.TASK_STATUS, graph.EMG_TRIGGER, graph.EMG_ENVELOPE,
@@ -78,8 +80,7 @@ def write_session(path, *, extra_radius=0.0, tremor=0.0, mode='active', with_sim
     for i, t in enumerate(t100):
         if with_sim:
             messages.append((t, '/sim/human_pose', convert.arm_pose_msg(t, S[i], E[i], W[i])))
-        St, Et, Wt = _arm(target[i:i + 1])
-        messages.append((t, '/human/arm_pose', convert.arm_pose_msg(t, St[0], Et[0], Wt[0])))
+        messages.append((t, '/human/arm_pose', convert.arm_pose_msg(t, St[i], Et[i], Wt[i])))
         messages.append((t, '/task/target', convert.point_msg(t, target[i])))
         on = np.array([_on(m, t) for m in MOVEMENTS])
         messages.append((t, '/emg/trigger', convert.trigger_msg(t, MOVEMENTS, on, np.where(on, 1.5, 0.3))))
@@ -204,7 +205,7 @@ def test_circle_one_centimetre_too_large_has_ten_millimetre_error(tmp_path):
 
 
 def test_without_ground_truth_the_wrist_comes_from_robot_fk(tmp_path):
-    bag = write_session(tmp_path / 'fk', with_sim=False, extra_radius=0.01)
+    bag = write_session(tmp_path / 'fk', with_sim=False, extra_radius=0.01, joint_rate=500)
     assert main(['report', str(bag), '-q']) == 0
     m = json.loads((bag / 'report' / 'metrics.json').read_text())
     assert m['wrist_source'] == 'robot FK of /joint_states'
@@ -223,7 +224,10 @@ def test_several_sessions_give_a_progress_table_in_start_time_order(tmp_path, ca
     assert rows[0].startswith('session,started_utc') and len(rows) == 3
     assert rows[1].startswith('a_passive,') and rows[2].startswith('b_active,')
     first, second = (json.loads((out / n / 'metrics.json').read_text()) for n in ('a_passive', 'b_active'))
-    assert second['smoothness']['sparc'] > first['smoothness']['sparc']      # tremor is less smooth
+    # a 4 mm depth tremor: RMS path error 4/√2 mm, and less smooth by both measures
+    assert first['path_error']['rms_mm'] == pytest.approx(4.0 / math.sqrt(2.0), rel=0.01)
+    assert second['smoothness']['sparc'] > first['smoothness']['sparc']
+    assert second['smoothness']['log_dimensionless_jerk'] > first['smoothness']['log_dimensionless_jerk'] + 1.0
     assert second['trials']['progression']['reduction_percent'] == pytest.approx(50.0, abs=0.1)
     md = (out / 'progress.md').read_text()
     assert '| a_passive |' in md and '| passive |' in md and '| active |' in md

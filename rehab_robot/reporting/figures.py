@@ -36,6 +36,19 @@ def _label(a: Analysis) -> str:
     return f'{a.data.name}' + (f' ({mode})' if mode else '')
 
 
+def _legend_outside(ax) -> None:
+    ax.legend(loc='upper left', bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
+
+
+def _min_span(ax, span: float) -> None:
+    """Show at least ``span`` of the y axis, so a steady signal reads as steady, not as noise."""
+    lo, hi = ax.get_ylim()
+    if hi - lo < span:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - span / 2, mid + span / 2)
+    ax.ticklabel_format(axis='y', useOffset=False, style='plain')
+
+
 def _mark_stops(ax, a: Analysis) -> None:
     stops = (a.metrics.get('protective_stops') or {}).get('stops', [])
     for i, s in enumerate(stops):
@@ -68,9 +81,11 @@ def trajectory(analyses: list[Analysis], path: Path) -> str | None:
             ax.set_aspect('equal', adjustable='datalim')
             ax.set_xlabel(f'{plane} [mm] ({AXIS_MEANING[plane]})')
             ax.set_ylabel('z [mm] (up)')
-            ax.set_title(f'{_label(a)}\n{"frontal x-z" if plane == "x" else "sagittal y-z"} plane')
+            ax.set_title(f'{_label(a)}\n' + ('frontal x-z plane' if plane == 'x' else
+                                              'sagittal y-z plane (dashed: the circle seen edge-on)'))
             ax.grid(alpha=0.3)
-            ax.legend(loc='best', fontsize=8)
+            if plane == 'x':
+                ax.legend(loc='center', fontsize=8)
     fig.suptitle('Wrist trajectory against the target circle (world frame)')
     fig.tight_layout()
     _save(fig, path)
@@ -81,7 +96,7 @@ def arm_angles(a: Analysis, path: Path) -> str | None:
     """Human upper-limb angles against time [deg] (Fig. 10), measured and (dashed) desired."""
     if a.angles is None:
         return 'no arm record'
-    fig, axes = plt.subplots(len(ANGLE_NAMES), 1, figsize=(10, 9), sharex=True)
+    fig, axes = plt.subplots(len(ANGLE_NAMES), 1, figsize=(11, 9), sharex=True)
     for ax, name in zip(axes, ANGLE_NAMES):
         ax.plot(a.arm.t, np.degrees(a.angles[name]), color='tab:blue', lw=1.2, label=f'measured ({a.arm_source})')
         if a.desired_angles is not None:
@@ -93,7 +108,8 @@ def arm_angles(a: Analysis, path: Path) -> str | None:
         _mark_stops(ax, a)
         ax.set_ylabel(f'{ANGLE_LABELS[name]}\n[deg]')
         ax.grid(alpha=0.3)
-        ax.legend(loc='upper right', fontsize=8)
+        _min_span(ax, 10.0)
+    _legend_outside(axes[0])
     axes[-1].set_xlabel('time [s]')
     fig.suptitle(f'Upper-limb joint angles — {_label(a)}')
     fig.tight_layout()
@@ -107,7 +123,7 @@ def emg(a: Analysis, path: Path) -> str | None:
     if env is None and trig is None:
         return f'neither {graph.EMG_ENVELOPE.name} nor {graph.EMG_TRIGGER.name} recorded'
     rows = (env is not None) + (trig is not None)
-    fig, axes = plt.subplots(rows, 1, figsize=(10, 3.6 * rows + 0.6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(rows, 1, figsize=(11, 3.6 * rows + 0.6), sharex=True, squeeze=False)
     axes = axes[:, 0]
     end = a.data.duration
     any_on = [] if trig is None else on_intervals(trig.t, np.any(trig.values > 0.5, axis=1), max(end, trig.t[-1]))
@@ -125,7 +141,7 @@ def emg(a: Analysis, path: Path) -> str | None:
         ax.set_title('EMG envelopes' + (' (dashed: thresholds from /emg/status)' if a.data.emg_thresholds
                                         else ' (no thresholds recorded)'))
         ax.grid(alpha=0.3)
-        ax.legend(loc='upper right', fontsize=7, ncol=2)
+        _legend_outside(ax)
     if trig is not None:
         ax = axes[-1]
         for k, name in enumerate(trig.names):
@@ -137,7 +153,7 @@ def emg(a: Analysis, path: Path) -> str | None:
         ax.set_title('EMG triggers per movement (eq. 22)')
         _mark_stops(ax, a)
         ax.grid(alpha=0.3, axis='x')
-        ax.legend(loc='upper right', fontsize=8)
+        _legend_outside(ax)
     axes[-1].set_xlabel('time [s]')
     fig.suptitle(f'EMG — {_label(a)}')
     fig.tight_layout()
@@ -156,7 +172,7 @@ def forces(a: Analysis, path: Path) -> str | None:
             panels.append((s, what))
     if not panels:
         return f'no /force/<sensor>, {graph.FORCE_INTERACTION_TORQUE.name} or {graph.JOINT_COMMANDS.name} recorded'
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 3.4 * len(panels) + 0.6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(11, 3.4 * len(panels) + 0.6), sharex=True, squeeze=False)
     for ax, panel in zip(axes[:, 0], panels):
         if panel == 'forces':
             for sensor, s in d.forces.items():
@@ -171,7 +187,8 @@ def forces(a: Analysis, path: Path) -> str | None:
             ax.set_title(what[0].upper() + what[1:] + ' per joint')
         _mark_stops(ax, a)
         ax.grid(alpha=0.3)
-        ax.legend(loc='upper right', fontsize=7, ncol=3)
+        _min_span(ax, 1.0)
+        _legend_outside(ax)
     axes[-1, 0].set_xlabel('time [s]')
     fig.suptitle(f'Interaction forces and joint torques — {_label(a)}')
     fig.tight_layout()
@@ -217,10 +234,13 @@ def progress(rows: list[dict], path: Path) -> None:
     ax.set_ylabel('wrist path error [mm]')
     ax.set_title('Path error against the target circle')
     ax = axes[0, 1]
-    ax.plot(x, col('sparc'), 'o-', label='SPARC')
-    ax.plot(x, col('ldlj'), 's--', label='log dimensionless jerk')
-    ax.set_ylabel('smoothness [1] (closer to 0 = smoother)')
-    ax.set_title('Smoothness')
+    ax.plot(x, col('sparc'), 'o-', color='tab:blue', label='SPARC (left axis)')
+    ax.set_ylabel('SPARC [1] (closer to 0 = smoother)')
+    ax.set_title('Smoothness of the wrist movement')
+    jerk = ax.twinx()
+    jerk.plot(x, col('ldlj'), 's--', color='tab:orange', label='log dimensionless jerk (right axis)')
+    jerk.set_ylabel('log dimensionless jerk [1]')
+    jerk.legend(loc='lower right', fontsize=8)
     ax = axes[1, 0]
     for name in ANGLE_NAMES:
         ax.plot(x, col(f'rom_{name}_deg'), 'o-', label=ANGLE_LABELS[name])

@@ -194,9 +194,10 @@ def _read_salvaged(bag_dir: Path, mcap_file: Path, meta: dict | None, progress: 
         note = f'read without rosbags ({why}); the MCAP file itself is complete'
     else:
         lost = state.size - state.bytes_read
+        tail = (f'{lost} bytes unreadable ({state.error})' if lost else
+                'the file ends without its summary: the recorder did not close it')
         note = (f'TRUNCATED bag: {why}; read {state.messages} messages from the first {state.bytes_read} of '
-                f'{state.size} bytes, {lost} bytes unreadable ({state.error or "file ends without a footer"}); '
-                'metrics cover only the readable part')
+                f'{state.size} bytes, {tail}; metrics cover only the readable part')
     return collector.finish(bag_dir, meta, mcap_file, dict(collector.types), reader='mcap stream (salvage)',
                             complete=state.complete and not state.error, note=note)
 
