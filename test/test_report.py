@@ -288,3 +288,36 @@ def test_a_bag_without_contract_topics_is_not_a_session(tmp_path, capsys):
     assert main(['report', str(bag)]) == 2
     err = capsys.readouterr().err
     assert 'is not a rehab_robot session' in err and '/chatter' in err
+
+
+def test_reach_trials_give_the_fel_style_progression_and_no_circle_metrics(tmp_path):
+    from rehab_robot.core.reach_task import ReachTask, wrist_target
+    task, hold = ReachTask(period=2.0, laps=3), 0.5
+    t = np.round(np.arange(0.0, hold + task.duration + 0.5 + 1e-9, 0.01), 6)
+    tt = np.clip(t - hold, 0.0, task.duration)
+    target, _ = wrist_target(task, ARM.shoulder, tt)
+    trial = np.clip(np.floor(tt / task.period).astype(int) + 1, 1, task.laps)
+    S, E, W = _arm(target + np.outer(0.012 / trial, [0.0, 0.0, 1.0]))     # 12, 6, 4 mm above the target
+    bag = tmp_path / 'reach'
+    with BagWriter(bag) as w:
+        for spec in (graph.SIM_HUMAN_POSE, graph.TASK_TARGET, graph.TASK_STATUS):
+            w.add_topic(spec.name, spec.type_name, qos=spec.qos)
+        status = [(0.0, 'waiting')] + [(hold + k * task.period, f'running trial {k + 1}/3') for k in range(3)]
+        for ts, text in status + [(hold + task.duration, 'done')]:
+            w.write_message('/task/status', EPOCH_NS + round(ts * 1e9), _string(text))   # 'trial': not core's form
+        for i, ti in enumerate(t):
+            ns = EPOCH_NS + round(ti * 1e9)
+            w.write_message('/sim/human_pose', ns, convert.with_stamp_ns(convert.arm_pose_msg(ti, S[i], E[i], W[i]), ns))
+            w.write_message('/task/target', ns, convert.with_stamp_ns(convert.point_msg(ti, target[i]), ns))
+    assert main(['report', str(bag), '-q']) == 0
+    m = json.loads((bag / 'report' / 'metrics.json').read_text())
+    assert [e['rms_mm'] for e in m['trials']['per_trial']] == pytest.approx([12.0, 6.0, 4.0], abs=1e-6)
+    assert m['trials']['progression']['reduction_percent'] == pytest.approx(100.0 * (1 - 4.0 / 12.0), abs=0.01)
+    assert m['path_error'] is None and 'not the circle' in m['missing']['path_error']
+    assert m['smoothness'] is not None and m['range_of_motion']['elevation']['span_deg'] > 10.0
+    assert _png_size(bag / 'report' / 'trials.png')[0] >= 400
+
+
+def _string(text):
+    from std_msgs.msg import String
+    return String(data=text)

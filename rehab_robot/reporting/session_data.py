@@ -9,6 +9,7 @@ a malformed one is skipped and counted per topic, never guessed at.
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -21,7 +22,7 @@ from ..bag.metadata import read_metadata
 from ..bag.reader import BagMessage
 from ..core.dh import JOINT_NAMES
 from ..core.errors import InvalidInput, RehabRobotError
-from ..core.task_schedule import TaskPhase, parse_status
+from ..core.task_schedule import TaskPhase, TaskStatus
 
 NS = 1_000_000_000
 CLOCK_MISMATCH_NS = 3600 * NS
@@ -93,7 +94,7 @@ class SessionData:
     @property
     def running_laps(self) -> int:
         """The number of laps/trials the task announced ('running lap k/N' → N; 0 if none)."""
-        laps = [parse_status(text).laps for _, text in self.task_status if text.startswith('running')]
+        laps = [task_status(text).laps for _, text in self.task_status]
         return max(laps, default=0)
 
 
@@ -254,7 +255,7 @@ class _Collector:
             _, xyz = convert.point_from_msg(msg)
             return self._stamp(m, convert.stamp_to_ns(msg.header.stamp)), xyz
         if topic == graph.TASK_STATUS.name:
-            parse_status(msg.data)
+            task_status(msg.data)
             return m.timestamp_ns, msg.data
         if topic == graph.EMG_ENVELOPE.name:
             block = convert.block_from_msg(msg)
@@ -364,11 +365,25 @@ def _started_utc(meta: dict | None, t0_ns: int, mcap_file: Path) -> str:
     return datetime.fromtimestamp(seconds, timezone.utc).isoformat()
 
 
+_STATUS = re.compile(r'running (?:lap|trial) (\d+)/(\d+)')
+
+
+def task_status(text: str) -> TaskStatus:
+    """The TaskStatus of a /task/status string: 'waiting', 'done', or 'running lap k/N' (core.task_schedule's
+    form) / 'running trial k/N' (a trial-based task); InvalidInput otherwise."""
+    if text in ('waiting', 'done'):
+        return TaskStatus(phase=TaskPhase(text), lap=0, laps=0)
+    match = _STATUS.fullmatch(text)
+    if match is None or not 1 <= int(match[1]) <= int(match[2]):
+        raise InvalidInput('task status', text, "must be 'waiting', 'running lap|trial k/N' or 'done'")
+    return TaskStatus(phase=TaskPhase.RUNNING, lap=int(match[1]), laps=int(match[2]))
+
+
 def running_window(data: SessionData) -> tuple[float, float] | None:
     """(start, end) [s] of the task's running phase from /task/status, or None if it never ran."""
     start = end = None
     for t, text in data.task_status:
-        phase = parse_status(text).phase
+        phase = task_status(text).phase
         if phase is TaskPhase.RUNNING and start is None:
             start = t
         elif phase is TaskPhase.DONE and start is not None and end is None:
@@ -384,6 +399,7 @@ def lap_at(data: SessionData, t) -> np.ndarray:
     if not data.task_status:
         return np.zeros(len(t), dtype=int)
     times = np.array([s for s, _ in data.task_status])
-    laps = np.array([parse_status(text).lap if text.startswith('running') else 0 for _, text in data.task_status])
+    laps = np.array([task_status(text).lap if task_status(text).phase is TaskPhase.RUNNING else 0
+                     for _, text in data.task_status])
     idx = np.searchsorted(times, t, side='right') - 1
     return np.where(idx >= 0, laps[np.clip(idx, 0, None)], 0)
