@@ -252,13 +252,15 @@ def test_truncated_bag_gives_a_partial_report_that_says_so(tmp_path, capsys):
     assert mcap.read_bytes() == data[:int(len(data) * 0.6)]            # the recording is left untouched
 
 
-def test_missing_topics_null_their_metrics_with_a_reason(tmp_path):
-    bag = tmp_path / 'only_joints'
+def test_missing_topics_null_their_metrics_with_a_reason_and_reading_shows_progress(tmp_path, capsys):
+    bag = tmp_path / 'only_target'
     with BagWriter(bag) as w:
         w.add_topic('/task/target', graph.TASK_TARGET.type_name, qos=graph.TASK_TARGET.qos)
         for i in range(50):
             w.write_message('/task/target', EPOCH_NS + i * 10**7, convert.point_msg(1.7e9 + i * 0.01, [0.0, 0.5, 1.0]))
-    assert main(['report', str(bag), '-q']) == 0
+    assert main(['report', str(bag)]) == 0
+    err = capsys.readouterr().err
+    assert '[report] only_target [' in err and '100.0 %' in err
     m = json.loads((bag / 'report' / 'metrics.json').read_text())
     for key in ('path_error', 'smoothness', 'range_of_motion', 'emg_triggers', 'modes', 'protective_stops'):
         assert m[key] is None and m['missing'][key], key

@@ -14,7 +14,7 @@ import numpy as np
 from .. import graph
 from ..core.arm_rom import ANGLE_NAMES, angle_range, arm_angle_series
 from ..core.circle_task import CircleTask
-from ..core.errors import RehabRobotError
+from ..core.errors import InvalidInput, RehabRobotError
 from ..core.onset_latency import DEFAULT_MAX_LATENCY, DEFAULT_THRESHOLD, onset_latencies
 from ..core.path_metrics import Circle, circularity, distance_to_circle, lap_index, path_error
 from ..core.smoothness import log_dimensionless_jerk, sparc, speed_profile
@@ -135,7 +135,11 @@ def _arm_from_fk(d: SessionData, options: ReportOptions) -> ArmSeries:
     t, q = t[::step], q[::step]
     patient = load_patient()
     urdf = d.urdf or exo9_urdf(geometry_for_patient(patient))
-    E, W = human_elbow_wrist(ExoModel(urdf), q, load_geometry().l_hr)
+    try:
+        model = ExoModel(urdf)
+    except (ValueError, RuntimeError) as exc:   # Pinocchio's URDF parser: a recorded description it refuses
+        raise InvalidInput('/robot_description', urdf[:60], f'Pinocchio cannot build the robot from it: {exc}') from None
+    E, W = human_elbow_wrist(model, q, load_geometry().l_hr)
     if d.desired_pose is not None and len(d.desired_pose.t):
         shoulder = np.column_stack([np.interp(t, d.desired_pose.t, d.desired_pose.shoulder[:, k]) for k in range(3)])
     else:
