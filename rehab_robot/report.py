@@ -32,8 +32,10 @@ PROGRESS_COLUMNS = ('session', 'started_utc', 'duration_s', 'mode', 'complete', 
 class TextProgress:
     """A one-line progress bar on a text stream (stderr), redrawn at most every ``period`` [s]."""
 
-    def __init__(self, stream=sys.stderr, *, period: float = 0.2, width: int = 30, enabled: bool = True):
-        self.stream, self.period, self.width, self.enabled = stream, period, width, enabled
+    def __init__(self, stream=None, *, period: float = 0.2, width: int = 30, enabled: bool = True):
+        # sys.stderr looked up now, not at import: it may have been replaced since (tests, wrappers)
+        self.stream = stream if stream is not None else sys.stderr
+        self.period, self.width, self.enabled = period, width, enabled
         self._last = 0.0
         self._label = ''
 
