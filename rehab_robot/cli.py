@@ -21,6 +21,7 @@ COMMANDS = {
     'session': 'rehab_robot.commands.session',
     'replay': 'rehab_robot.commands.replay',
     'report': 'rehab_robot.commands.report',
+    'tf': 'rehab_robot.commands.tf',
 }
 
 

@@ -147,9 +147,18 @@ class SessionMonitor:
         self._sub(graph.topic('/emg/trigger'), self._on_trigger)
         self._sub(graph.topic('/sim/human_pose'), self._on_pose)
         self._sub(graph.topic('/task/status'), self._on_task)
+        self.recorder: dict[str, tuple[int, int]] | None = None
+        self._sub(graph.topic('/recorder/status'), self._on_recorder)
 
     def _sub(self, spec, callback) -> None:
         self.node.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy())
+
+    def _on_recorder(self, msg) -> None:
+        from .convert import recorder_status_from_msg
+        try:
+            self.recorder = recorder_status_from_msg(msg).topics
+        except ValueError:
+            pass
 
     def _on_task(self, msg) -> None:
         self.task_status = msg.data
@@ -174,16 +183,24 @@ class SessionMonitor:
             p = msg.poses[2].position
             self.wrist.append(np.array([p.x, p.y, p.z]))
 
-    def connected(self) -> tuple[bool, str]:
+    def connected(self, recording: bool) -> tuple[bool, str]:
         """Every node is on the graph and every stream it needs has a publisher; else what is missing."""
         names = set(self.node.get_node_names())
-        missing = [n for n in (*NODES,) if n not in names]
+        missing = [n for n in (*NODES, *((RECORDER,) if recording else ())) if n not in names]
         if missing:
             return False, f'waiting for nodes: {", ".join(missing)}'
         for topic in ('/joint_states', '/joint_commands', '/robot/joint_targets', '/human/arm_pose',
                       '/force/interaction_torque', '/emg/trigger'):
             if self.node.count_publishers(topic) == 0 or self.node.count_subscribers(topic) == 0:
                 return False, f'waiting for {topic} to connect'
+        if recording:
+            # A subscriber ignores what was published before it matched: wait until the recorder has.
+            if self.recorder is None:
+                return False, 'waiting for the recorder'
+            unmatched = [t for t in ('/joint_states', '/joint_commands', '/emg/raw', '/force/raw')
+                         if self.recorder.get(t, (0, 0))[1] == 0]
+            if unmatched:
+                return False, f'waiting for the recorder to match {", ".join(unmatched)}'
         return True, 'connected'
 
     def spin(self, seconds: float) -> None:
@@ -226,7 +243,8 @@ def run_session(cfg: SessionConfig) -> SessionResult:
     monitor = None
     try:
         monitor = SessionMonitor(cfg, _circle_for(cfg))
-        for spec in node_specs(cfg, bag_path):
+        specs = node_specs(cfg, bag_path)
+        for spec in sorted(specs, key=lambda sp: sp.node_name != RECORDER):  # the recorder first
             sup.start(spec)
         result.reason = _supervise(cfg, sup, monitor, result)
     except KeyboardInterrupt:
@@ -247,7 +265,7 @@ def _supervise(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, res
     while True:
         if (reason := _deaths(sup, result)):
             return reason
-        ok, why = monitor.connected()
+        ok, why = monitor.connected(cfg.record_dir is not None)
         if ok:
             break
         if time.monotonic() > deadline:
