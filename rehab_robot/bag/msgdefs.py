@@ -76,9 +76,17 @@ def _nested_types(text: str, package: str) -> list[str]:
     return out
 
 
+#: .msg texts of interfaces whose packages have no wheel here (tf2_msgs), verbatim from their
+#: source (ros2/geometry2, Jazzy), so the embedded definition is the one rosbag2 writes: this top
+#: level followed by the installed nested .msg files. Their RIHS01 hashes come from rosbags.
+VENDORED_MSG = {
+    'tf2_msgs/msg/TFMessage': 'geometry_msgs/TransformStamped[] transforms\n',
+}
+
+
 def _local_text(type_name: str) -> str | None:
     path = _interface_file(type_name, '.msg')
-    return None if path is None else path.read_text()
+    return VENDORED_MSG.get(type_name) if path is None else path.read_text()
 
 
 def _local_hash(type_name: str) -> str:
@@ -120,4 +128,7 @@ def message_definition(type_name: str) -> MessageDefinition:
             raise LookupError(f'{type_name}: nested type {nested} has no .msg file installed')
         parts.append(f'{SEPARATOR}\nMSG: {nested.replace("/msg/", "/")}\n{text.rstrip(chr(10))}\n')
         queue.extend(_nested_types(text, nested.split('/')[0]))
-    return MessageDefinition(type_name=type_name, text=''.join(parts), rihs01=_local_hash(type_name))
+    rihs01 = _local_hash(type_name)
+    if not rihs01 and type_name in VENDORED_MSG:
+        rihs01 = _typestore().hash_rihs01(type_name)
+    return MessageDefinition(type_name=type_name, text=''.join(parts), rihs01=rihs01)

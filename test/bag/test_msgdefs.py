@@ -37,3 +37,13 @@ def test_each_nested_type_appears_once():
 def test_unknown_type_is_a_lookup_error():
     with pytest.raises(LookupError):
         message_definition('nope_msgs/msg/Nothing')
+
+
+def test_vendored_tf_message_parses_like_rosbags_and_carries_the_jazzy_hash():
+    store = get_typestore(Stores.ROS2_JAZZY)
+    definition = message_definition('tf2_msgs/msg/TFMessage')
+    parts = definition.text.split(SEPARATOR + '\n')
+    assert parts[0] == 'geometry_msgs/TransformStamped[] transforms\n'
+    assert parts[1].startswith('MSG: geometry_msgs/TransformStamped\n# This expresses a transform')  # installed file
+    assert definition.text.count('MSG: geometry_msgs/Quaternion') == 1
+    assert definition.rihs01 == store.hash_rihs01('tf2_msgs/msg/TFMessage')
