@@ -9,6 +9,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,8 @@ MODULE = 'rehab_robot.nodes.circle_trajectory'
 PATIENT = config.load_patient()
 ARM = HumanArm.from_patient(PATIENT)
 TICK_NS = 10_000_000
-SHORT = dict(period=1.0, laps=2, ramp_time=0.25, calibration_seconds=0.5)     # hold 1 s, then 2.25 s of task
+# hold 0.5 s, then 5.25 s of task (on a busy machine discovery has taken 3 s: the test may hear the node late)
+WALL = dict(period=1.0, laps=5, ramp_time=0.25, calibration_seconds=0.0)
 
 
 def _start(ros_graph, **params):
@@ -52,15 +54,13 @@ def _wrists(poses) -> np.ndarray:
 
 
 def test_wall_clock_run_publishes_the_clockwise_24_cm_circle_at_100_hz_until_done(ros_graph):
-    import time
     received: list[float] = []
     ros_graph.node.create_subscription(graph.TASK_TARGET.msg_class(), graph.TASK_TARGET.name,
                                        lambda m: received.append(time.monotonic()), graph.TASK_TARGET.qos.to_rclpy())
-    proc, got = _start(ros_graph, **SHORT)
+    proc, got = _start(ros_graph, **WALL)
     statuses = lambda: [m.data for m in got['status']]  # noqa: E731
-    ros_graph.wait_for(lambda: 'done' in statuses() and len(got['target']) > 0
-                       and _stamps(got['target'])[-1] >= _stamps(got['target'])[0] + 3_400 * 10**6, 30.0,
-                       "/task/status 'done' and 0.1 s more")
+    ros_graph.wait_for(lambda: 'done' in statuses() and len(got['target']) >= 250, 30.0,
+                       "/task/status 'done' and at least 250 targets")
     assert proc.stop(signal.SIGINT) == 0
 
     n = min(len(got['pose']), len(got['target']))
@@ -75,6 +75,15 @@ def test_wall_clock_run_publishes_the_clockwise_24_cm_circle_at_100_hz_until_don
 
     W = np.array([convert.point_from_msg(m)[1] for m in targets])
     np.testing.assert_array_equal(_wrists(poses), W)                     # the pose's wrist is the target
+    assert np.sum(np.any(np.diff(W, axis=0) != 0.0, axis=1)) > 100        # over 1 s of them with the wrist moving
+    _assert_on_the_clockwise_24_cm_circle(W)
+    # the latched status may be heard late; what is heard is in order and ends with 'done'
+    expected = ['waiting', *(f'running lap {k}/5' for k in range(1, 6)), 'done']
+    heard = statuses()
+    assert heard == expected[len(expected) - len(heard):]
+
+
+def _assert_on_the_clockwise_24_cm_circle(W):
     centre = np.asarray(PATIENT.shoulder_position) + [0.0, 0.45, 0.0]
     np.testing.assert_allclose(W[:, 1], centre[1], atol=1e-12)           # frontal plane at the depth
     np.testing.assert_allclose(np.linalg.norm(W - centre, axis=1), 0.12, atol=1e-12)   # 24 cm diameter
@@ -82,61 +91,78 @@ def test_wall_clock_run_publishes_the_clockwise_24_cm_circle_at_100_hz_until_don
     turn = np.cross(r[:-1], r[1:])[:, 1]
     assert np.all(turn >= -1e-15) and turn.sum() > 0.0                   # clockwise for the patient (+y)
 
-    top = centre + [0.0, 0.0, 0.12]
-    moving = np.flatnonzero(np.any(W != top, axis=1))
-    start = moving[0]                      # task time 0.01 s: the tick after the hold (exact timing: lockstep test)
-    assert 0 < start <= 101 and np.all(W[:start] == top)                 # the start pose held while waiting
-    step = np.linalg.norm(np.diff(W, axis=0), axis=1) / (steps / TICK_NS)     # per 10 ms (a tick may be late)
-    cruise = np.pi * 0.24 / SHORT['period'] * 0.01
-    assert np.all(step[start - 1:start + 2] < 0.01 * cruise)             # starts from rest: no speed step
-    assert step.max() == pytest.approx(cruise, rel=0.01)
-    assert statuses() == ['waiting', 'running lap 1/2', 'running lap 2/2', 'done']
 
-    stream = TaskStream(CircleTask(period=1.0, laps=2, ramp_time=0.25), ARM, hold=1.0, tick_ns=TICK_NS,
-                        elbow=ElbowStrategy.FIXED_SWIVEL)
-    ticks = (stamps - stamps[start]) // TICK_NS + 101
-    for k, msg in zip(ticks[start:], poses[start:]):                      # exactly the core's pose for the tick
-        pose, expected = convert.arm_pose_from_msg(msg), stream.sample(int(k))
-        np.testing.assert_allclose(pose.elbow, expected.elbow, atol=1e-15)
-        np.testing.assert_array_equal(pose.wrist, expected.wrist)
-
-
-def test_lockstep_reach_task_follows_the_clock_exactly_and_reports_done(ros_graph):
-    proc, got = _start(ros_graph, use_sim_time=True, task='reach', period=1.0, laps=1, calibration_seconds=0.0)
+def _run_lockstep(ros_graph, n_ticks: int, **params):
+    """Start the node on sim time, be its clock for ``n_ticks`` 10 ms steps (each waited for); returns
+    (process, messages, the first tick's number)."""
+    proc, got = _start(ros_graph, use_sim_time=True, **params)
     clock_pub = ros_graph.node.create_publisher(graph.CLOCK.msg_class(), graph.CLOCK.name, graph.CLOCK.qos.to_rclpy())
     ros_graph.wait_for(lambda: clock_pub.get_subscription_count() > 0, 15.0, 'the node subscribing to /clock')
     ros_graph.wait_for(lambda: bool(got['status']), 15.0, "the latched 'waiting'")
     assert not got['pose']                                                # no clock, no time, nothing published
-    tick = [0]
+    tick, sent = [0], [-1.0]
 
-    def step_until_published() -> bool:
+    def step_until_published() -> bool:   # the node may miss the first /clock messages: offer one per 0.2 s
         if got['pose']:
             return True
-        tick[0] += 1
-        clock_pub.publish(convert.clock_msg(tick[0] * TICK_NS / 1e9))
+        if time.monotonic() - sent[0] > 0.2:
+            tick[0], sent[0] = tick[0] + 1, time.monotonic()
+            clock_pub.publish(convert.clock_msg(tick[0] * TICK_NS / 1e9))
         return False
     ros_graph.wait_for(step_until_published, 15.0, 'the first pose')
+    ros_graph.wait_for(lambda: convert.stamp_to_ns(got['pose'][-1].header.stamp) == tick[0] * TICK_NS, 5.0,
+                       'the pose of the last clock offered')
     first = convert.stamp_to_ns(got['pose'][0].header.stamp) // TICK_NS
-    ticks = int((0.5 + 1.0) * 100) + 10                                   # hold, one trial, then 'done'
-    for k in range(first + 1, first + ticks):
+    assert first == tick[0], 'one pose for the first clock the node heard'
+    for k in range(first + 1, first + n_ticks):
         clock_pub.publish(convert.clock_msg(k * TICK_NS / 1e9))
-        ros_graph.wait_for(lambda: convert.stamp_to_ns(got['pose'][-1].header.stamp) == k * TICK_NS, 5.0,
-                           f'the pose of tick {k}')
+        ros_graph.wait_for(lambda: _stamps(got['pose'][-1:]) == [k * TICK_NS] == _stamps(got['target'][-1:]), 5.0,
+                           f'the pose and target of tick {k}')
     ros_graph.wait_for(lambda: got['status'][-1].data == 'done', 5.0, "'done'")
-    assert proc.stop(signal.SIGTERM) == 0
+    np.testing.assert_array_equal(_stamps(got['pose']), np.arange(first, first + n_ticks) * TICK_NS)
+    np.testing.assert_array_equal(_stamps(got['target']), _stamps(got['pose']))   # one of each per clock step
+    return proc, got, first
 
-    stamps = _stamps(got['pose'])
-    np.testing.assert_array_equal(stamps, np.arange(first, first + ticks) * TICK_NS)   # one pose per clock step
-    stream = TaskStream(ReachTask(period=1.0, laps=1), ARM, hold=0.5, tick_ns=TICK_NS)
-    for k, msg in enumerate(got['pose']):
+
+def _assert_the_cores_poses(poses, stream):
+    for k, msg in enumerate(poses):                                       # exactly the core's pose for the tick
         pose, expected = convert.arm_pose_from_msg(msg), stream.sample(k)
         np.testing.assert_array_equal(pose.wrist, expected.wrist)
         np.testing.assert_allclose(pose.elbow, expected.elbow, atol=1e-15)
+
+
+def test_lockstep_circle_holds_the_start_pose_then_starts_from_rest_and_reports_each_lap(ros_graph):
+    hold_ticks, task_ticks = 100, 225                                      # 0.5 + 0.5 s, 2 laps of 1 s + 0.25 s ramp
+    proc, got, _ = _run_lockstep(ros_graph, hold_ticks + task_ticks + 20, period=1.0, laps=2, ramp_time=0.25,
+                                 calibration_seconds=0.5)
+    assert proc.stop(signal.SIGINT) == 0
+    W = _wrists(got['pose'])
+    _assert_on_the_clockwise_24_cm_circle(W)
+    top = np.asarray(PATIENT.shoulder_position) + [0.0, 0.45, 0.12]
+    np.testing.assert_array_equal(W[:hold_ticks + 1], np.broadcast_to(top, (hold_ticks + 1, 3)))  # held, then t = 0
+    assert np.any(W[hold_ticks + 1] != top)
+    step = np.linalg.norm(np.diff(W, axis=0), axis=1)[hold_ticks:]
+    cruise = np.pi * 0.24 / 1.0 * 0.01
+    assert step[0] < 0.001 * cruise                                       # starts from rest: no speed step,
+    assert np.all(np.diff(step[:25]) > 0.0)                               # speeds up over the ramp
+    assert step.max() == pytest.approx(cruise, rel=1e-3)
+    np.testing.assert_allclose(W[hold_ticks + task_ticks:], np.broadcast_to(top, W[hold_ticks + task_ticks:].shape),
+                               atol=1e-12)                                # the end pose held when done
+    assert [m.data for m in got['status']] == ['waiting', 'running lap 1/2', 'running lap 2/2', 'done']
+    _assert_the_cores_poses(got['pose'], TaskStream(CircleTask(period=1.0, laps=2, ramp_time=0.25), ARM, hold=1.0,
+                                                    tick_ns=TICK_NS, elbow=ElbowStrategy.FIXED_SWIVEL))
+
+
+def test_lockstep_reach_task_goes_out_and_back_and_reports_done(ros_graph):
+    proc, got, _ = _run_lockstep(ros_graph, 160, task='reach', period=1.0, laps=1, calibration_seconds=0.0)
+    assert proc.stop(signal.SIGTERM) == 0
+    _assert_the_cores_poses(got['pose'], TaskStream(ReachTask(period=1.0, laps=1), ARM, hold=0.5, tick_ns=TICK_NS))
     W = _wrists(got['pose'])
     a, b = np.add(PATIENT.shoulder_position, (0.0, 0.30, -0.15)), np.add(PATIENT.shoulder_position, (0.10, 0.45, 0.05))
-    np.testing.assert_allclose(W[0], a, atol=1e-12)
-    np.testing.assert_allclose(W[100], b, atol=1e-12)                     # 0.5 s hold + half a trial
-    np.testing.assert_allclose(W[-1], a, atol=1e-12)
+    np.testing.assert_allclose(W[:51], np.broadcast_to(a, (51, 3)), atol=1e-12)   # 0.5 s hold at the start point
+    np.testing.assert_allclose(W[100], b, atol=1e-12)                     # half a trial later: the far point
+    np.testing.assert_allclose(W[150:], np.broadcast_to(a, W[150:].shape), atol=1e-12)   # back, and held
+    assert [m.data for m in got['status']] == ['waiting', 'running lap 1/1', 'done']
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])

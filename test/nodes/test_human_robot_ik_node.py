@@ -265,9 +265,18 @@ def test_fed_by_circle_trajectory_every_pose_of_the_task_gets_a_target_with_its_
     ros_graph.start('rehab_robot.nodes.circle_trajectory', ros_args=[
         '--params-file', str(circle_config), '-p', 'calibration_seconds:=0.0', '-p', 'period:=1.0',
         '-p', 'ramp_time:=0.25'])
-    ros_graph.wait_for(lambda: len(targets) >= 150, 30.0, '150 joint targets')
-    target_stamps = [convert.stamp_to_ns(m.header.stamp) for m in targets]
-    pose_stamps = [convert.stamp_to_ns(m.header.stamp) for m in poses]
-    answered = [s for s in pose_stamps if target_stamps[0] <= s <= target_stamps[-1]]
-    assert target_stamps == answered           # one target per pose, same stamp, in order, none refused
+    stamps = lambda msgs: [convert.stamp_to_ns(m.header.stamp) for m in msgs]  # noqa: E731
+
+    def common():
+        """Target and pose stamps from when the test heard both (discovery may differ) to the last target."""
+        if not (poses and targets):
+            return [], []
+        lo, hi = max(stamps(poses)[0], stamps(targets)[0]), stamps(targets)[-1]
+        return [[v for v in stamps(m) if lo <= v <= hi] for m in (targets, poses)]
+    ros_graph.wait_for(lambda: len(common()[0]) >= 100 and stamps(poses)[-1] >= stamps(targets)[-1], 30.0,
+                       '100 joint targets and the poses they answer')
+    heard_targets, heard_poses = common()
+    assert heard_targets == heard_poses                        # one target per pose, same stamp, in order
+    for proc in ros_graph.processes:                           # one at a time, each must exit 0
+        assert proc.stop(signal.SIGINT) == 0, proc.output()
 
