@@ -261,17 +261,27 @@ class Plant:
         return PlantSample(t=self.t, q=q_meas, v=v_meas, bridge=bridge, emg=emg, shoulder=S, elbow=E,
                            wrist=W, cuff_force=self.cuffs.force_world.copy(), activation=self._activation)
 
+    #: Fail-safe holding brakes on every joint (spring-applied, released while the drives are enabled),
+    #: as exoskeletons for patients have: with the brakes on, the robot is held where it is and the
+    #: patient's arm moves only within the straps. The simulator engages them until the first command
+    #: and whenever commands stop coming, so a lost controller never lets the column drop.
+    brakes_engaged: bool = False
+
     def step(self, torque_command) -> PlantSample:
         """Advance by dt under ``torque_command`` (9 joint torques [N·m | N]); returns the sample of
-        the state at the start of the step. InvalidInput (state unchanged) for a bad command."""
+        the state at the start of the step. InvalidInput (state unchanged) for a bad command.
+        With :attr:`brakes_engaged` the robot's joints hold still whatever the torque."""
         tau = check_joint_vector('torque command', torque_command)
         self._evaluate()
         sample = self._sample()
         robot, human, dt = self.robot, self.human, self.dt
-        a_r = robot.acceleration(self.q_robot, self.v_robot, tau, self._tau_cuff_robot)
         a_h = human.acceleration(self.q_human, self.v_human, self._tau_human)
-        self.v_robot += dt * a_r
-        self.q_robot += dt * self.v_robot
+        if self.brakes_engaged:
+            self.v_robot[:] = 0.0
+        else:
+            a_r = robot.acceleration(self.q_robot, self.v_robot, tau, self._tau_cuff_robot)
+            self.v_robot += dt * a_r
+            self.q_robot += dt * self.v_robot
         self.v_human += dt * a_h
         self.q_human += dt * self.v_human
         self._steps += 1

@@ -19,7 +19,8 @@ Clocks (``clock_mode``):
 * realtime — a 2 ms timer on the steady clock runs the ticks due (core/tick_schedule.py: late calls
   catch up in a burst and count as overruns; a backlog over 50 ms is dropped, stamps jump with it).
   Stamps: the node clock at start + sim time. The newest valid command is applied until it is older
-  than ``command_timeout`` (wall), then zero torque.
+  than ``command_timeout`` (wall), then zero torque with the fail-safe brakes on (as before the first
+  command): the robot holds where it is instead of dropping its column onto the patient.
 * lockstep — stamps are sim time from 0. Each tick publishes /clock (on 10 ms multiples) and its
   messages, then waits for the /joint_commands stamped with that /joint_states stamp, then finishes
   the tick. No such command within ``command_timeout`` (wall): zero torque and a warning. Until the
@@ -140,6 +141,7 @@ class SimHardware(RehabNode):
         super().__init__(NODE_NAME, **kwargs)
         self.s = s = SimSettings.from_params(self.declare_params(PARAMS))
         self._plant = build_plant(s)
+        self._plant.brakes_engaged = True   # held by its brakes until the controller commands it
         self._follow = s.intent is Intent.FOLLOWING
         qos = {t.name: t.qos.to_rclpy() for t in graph.TOPICS}
         pub = lambda t: self.create_publisher(t.msg_class(), t.name, qos[t.name])  # noqa: E731
@@ -213,6 +215,8 @@ class SimHardware(RehabNode):
         """The tick's other steps under ``torque`` (the command answering its sample)."""
         t_ns = self._tick * self.s.tick_ns
         self._update_target(t_ns)
+        # No command (none yet, or they stopped): zero torque and the fail-safe brakes on.
+        self._plant.brakes_engaged = torque is ZERO
         for k in range(1, self.s.steps_per_tick):
             self._publish_emg(self._plant.step(torque), t_ns + k * STEP_NS)
         self._applied = torque

@@ -177,3 +177,17 @@ def test_bridges_carry_seeded_offsets_and_noise_by_default():
     assert np.abs(x.bridge).max() > 0.0                           # the straps are relaxed, the bridges are not zero
     quiet = _plant(seed=1, sensors=QUIET).step(np.zeros(9))
     np.testing.assert_allclose(quiet.bridge, 0.0, atol=1e-9)     # without them the relaxed bridges read zero
+
+
+def test_engaged_brakes_hold_the_robot_whatever_the_torque_while_the_arm_still_moves():
+    plant = _plant()
+    plant.brakes_engaged = True
+    q0 = plant.q_robot.copy()
+    human0 = plant.q_human.copy()
+    _run(plant, 1000, lambda p: np.full(9, 3.0))
+    np.testing.assert_array_equal(plant.q_robot, q0)
+    assert np.all(plant.v_robot == 0.0)
+    assert not np.array_equal(plant.q_human, human0)   # the relaxed arm settles in the straps
+    plant.brakes_engaged = False
+    _run(plant, 10, lambda p: np.zeros(9))
+    assert not np.array_equal(plant.q_robot, q0)        # released: gravity acts again
