@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import graph
+from . import convert, graph
 from .config import load_patient
 from .core.circle_task import CircleTask
 from .core.path_metrics import Circle, path_error
@@ -82,6 +82,7 @@ class SessionResult:
     exit_codes: dict[str, int] = field(default_factory=dict)
     wall_seconds: float = 0.0
     graph_seconds: float = 0.0
+    cpu_cores: dict[str, float] = field(default_factory=dict)
     reason: str = ''
 
     def as_dict(self) -> dict:
@@ -91,7 +92,7 @@ class SessionResult:
             'trigger_activations': self.trigger_activations, 'protective_stops': self.protective_stops,
             'bag': self.bag, 'died': self.died, 'exit_codes': self.exit_codes,
             'wall_seconds': round(self.wall_seconds, 2), 'graph_seconds': round(self.graph_seconds, 3),
-            'reason': self.reason,
+            'reason': self.reason, 'cpu_cores': {k: round(v, 3) for k, v in self.cpu_cores.items()},
         }
 
 
@@ -142,7 +143,8 @@ class SessionMonitor:
         self.trigger_on: dict[str, bool] = {}
         self.activations = 0
         self.wrist: list[np.ndarray] = []
-        self.last_graph_time = 0.0
+        self.first_graph_time: float | None = None
+        self.last_graph_time = 0.0   # [s] since the first /sim/human_pose
         self._sub(graph.topic('/controller/status'), self._on_status)
         self._sub(graph.topic('/emg/trigger'), self._on_trigger)
         self._sub(graph.topic('/sim/human_pose'), self._on_pose)
@@ -154,34 +156,48 @@ class SessionMonitor:
         self.node.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy())
 
     def _on_recorder(self, msg) -> None:
-        from .convert import recorder_status_from_msg
         try:
-            self.recorder = recorder_status_from_msg(msg).topics
-        except ValueError:
+            self.recorder = convert.recorder_status_from_msg(msg).topics
+        except convert.InvalidInput:
             pass
 
     def _on_task(self, msg) -> None:
-        self.task_status = msg.data
+        try:
+            self.task_status = convert.task_status_from_msg(msg).text()
+        except convert.InvalidInput:
+            pass
 
     def _on_status(self, msg) -> None:
-        for status in msg.status:
-            stopped = status.level >= 2
-            if stopped and self.controller_level != 2:
-                self.stops.append(status.message)
-            self.controller_level = 2 if stopped else int(status.level)
+        try:
+            status = convert.status_from_msg(msg)
+        except convert.InvalidInput:
+            return
+        stopped = status.level >= 2
+        if stopped and self.controller_level != 2:
+            reason = status.values.get('stop_reason') or status.message
+            self.stops.append(reason)
+        self.controller_level = status.level
 
     def _on_trigger(self, msg) -> None:
-        for name, value in zip(msg.name, msg.position):
-            on = value > 0.5
+        try:
+            state = convert.trigger_from_msg(msg)
+        except convert.InvalidInput:
+            return
+        for name, on in zip(state.movements, state.triggered):
             if on and not self.trigger_on.get(name, False):
                 self.activations += 1
-            self.trigger_on[name] = on
+            self.trigger_on[name] = bool(on)
 
     def _on_pose(self, msg) -> None:
-        self.last_graph_time = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        if self.task_status.startswith('running') and len(msg.poses) == 3:
-            p = msg.poses[2].position
-            self.wrist.append(np.array([p.x, p.y, p.z]))
+        try:
+            pose = convert.arm_pose_from_msg(msg)
+        except convert.InvalidInput:
+            return
+        if self.first_graph_time is None:
+            self.first_graph_time = pose.stamp
+        self.last_graph_time = pose.stamp - self.first_graph_time
+        if self.task_status.startswith('running'):
+            self.wrist.append(np.asarray(pose.wrist, dtype=float))
 
     def connected(self, recording: bool) -> tuple[bool, str]:
         """Every node is on the graph and every stream it needs has a publisher; else what is missing."""
@@ -250,6 +266,7 @@ def run_session(cfg: SessionConfig) -> SessionResult:
     except KeyboardInterrupt:
         result.reason = 'interrupted'
     finally:
+        _measure_cpu(sup, result, time.monotonic() - started)
         codes = sup.stop_all(order=[*NODES[::-1], RECORDER])
         result.exit_codes = codes
         if monitor is not None:
@@ -292,6 +309,17 @@ def _supervise(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, res
         monitor.spin(0.1)
 
 
+def _measure_cpu(sup: Supervisor, result: SessionResult, wall: float) -> None:
+    """Average cores each node used over the session (CPU time / wall time), and the graph's total."""
+    if wall <= 0:
+        return
+    for node in sup.nodes:
+        cpu = node.cpu_seconds()
+        if cpu is not None:
+            result.cpu_cores[node.name] = cpu / wall
+    result.cpu_cores['total'] = sum(result.cpu_cores.values())
+
+
 def _deaths(sup: Supervisor, result: SessionResult) -> str:
     dead = sup.dead()
     if not dead:
@@ -322,7 +350,8 @@ def format_summary(result: SessionResult) -> str:
              f'  protective stops:     {len(result.protective_stops)}'
              + (f' ({"; ".join(result.protective_stops)})' if result.protective_stops else ''),
              f'  bag:                  {result.bag or "(not recorded)"}',
-             f'  time:                 {result.graph_seconds:.1f} s of session in {result.wall_seconds:.1f} s wall']
+             f'  time:                 {result.graph_seconds:.1f} s of session in {result.wall_seconds:.1f} s wall',
+             f'  CPU (cores):          {result.cpu_cores.get("total", float("nan")):.2f} for the whole graph']
     if result.died:
         lines.append('  died:                 ' + ', '.join(f'{k} (exit code {v})' for k, v in result.died.items()))
     bad = {k: v for k, v in result.exit_codes.items() if v != 0 and k not in result.died}
