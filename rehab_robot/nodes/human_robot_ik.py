@@ -109,6 +109,7 @@ class HumanRobotIk(RehabNode):
         self.counts['received'] += 1
         try:
             q, stamp_ns = self._solve(msg)
+            out = convert.with_stamp_ns(convert.joint_state_msg(0.0, position=q), stamp_ns)  # checks finiteness
         except SegmentLengthMismatch as exc:
             return self._reject('segment_length', msg, exc)
         except StaleStamp as exc:
@@ -118,7 +119,7 @@ class HumanRobotIk(RehabNode):
         except UnreachablePose as exc:
             return self._reject('unreachable', msg, exc)
         self._previous = q
-        self._pub.publish(convert.with_stamp_ns(convert.joint_state_msg(0.0, position=q), stamp_ns))
+        self._pub.publish(out)
         self.counts['published'] += 1
 
     def _solve(self, msg) -> tuple[tuple[float, ...], int]:
