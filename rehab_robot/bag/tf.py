@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -200,10 +201,10 @@ def _write_all(writer: BagWriter, bag_dir: Path, topics: dict[str, str], qos: di
         if m.topic != graph.JOINT_STATES.name:
             continue
         result.joint_states += 1
-        state = store.deserialize_cdr(m.message, m.msgtype)
-        stamp_ns = state.header.stamp.sec * 1_000_000_000 + state.header.stamp.nanosec
+        stamp_ns = header_stamp_ns(m.message)
         if not gate.due(stamp_ns):
             continue
+        state = store.deserialize_cdr(m.message, m.msgtype)
         try:
             transforms = tree.transforms(list(state.name), list(state.position))
         except InvalidInput as exc:   # the slot stays open: the next good sample fills it
@@ -213,6 +214,18 @@ def _write_all(writer: BagWriter, bag_dir: Path, topics: dict[str, str], qos: di
         gate.take(stamp_ns)
         writer.write(TF_TOPIC, m.timestamp_ns, serialize_tf(store, transforms, stamp_ns))
         result.tf_messages += 1
+
+
+def header_stamp_ns(cdr: bytes) -> int:
+    """header.stamp [ns] of a serialized message whose first field is a std_msgs/Header.
+
+    Read straight from the bytes (int32 sec, uint32 nanosec after the 4-byte CDR encapsulation
+    header) so only the samples picked for /tf are deserialized.
+    """
+    if len(cdr) < 12:
+        raise InvalidInput('CDR message', f'{len(cdr)} bytes', 'is too short to hold a header stamp')
+    sec, nanosec = struct.unpack_from('<iI' if cdr[1] & 1 else '>iI', cdr, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def tf_message(store, transforms, stamp_ns: int):

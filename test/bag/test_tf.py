@@ -257,3 +257,16 @@ def test_rate_gate_passes_the_first_stamp_of_each_slot():
         RateGate(0.0)
     with pytest.raises(InvalidInput):
         RateGate(math.nan)
+
+
+def test_header_stamp_is_read_from_the_bytes_as_rosbags_decodes_it():
+    from rehab_robot.bag.tf import header_stamp_ns
+    from rehab_robot.bag.writer import serialize
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for ns in (0, 1, 1_700_000_000_123_456_789, 2_147_483_647_000_000_000):
+        msg = convert.with_stamp_ns(convert.joint_state_msg(0.0, position=np.zeros(9)), ns)
+        raw = serialize(graph.JOINT_STATES.type_name, msg)
+        assert header_stamp_ns(raw) == ns == _stamp_ns(store.deserialize_cdr(raw, graph.JOINT_STATES.type_name).header)
+        big = store.serialize_cdr(store.deserialize_cdr(raw, graph.JOINT_STATES.type_name),
+                                  graph.JOINT_STATES.type_name, little_endian=False)
+        assert header_stamp_ns(bytes(big)) == ns

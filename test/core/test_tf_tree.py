@@ -96,7 +96,8 @@ SMALL = '''<robot name="small">
   <joint name="spin" type="continuous"><parent link="base"/><child link="a"/>
     <origin xyz="0.1 -0.2 0.3" rpy="0.3 -0.7 1.9"/><axis xyz="1 2 -2"/></joint>
   <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
-    <origin xyz="0 0.5 0" rpy="-1.1 0.4 0.2"/><axis xyz="0 3 4"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <origin xyz="0 0.5 0" rpy="-1.1 0.4 0.2"/><axis xyz="0 3 4"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
   <joint name="follow" type="revolute"><parent link="b"/><child link="c"/>
     <origin xyz="0.2 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
     <mimic joint="spin" multiplier="-2" offset="0.25"/></joint>
