@@ -13,4 +13,5 @@ CONSOLE_SCRIPTS = [
     'force_sensor_driver = rehab_robot.nodes.force_sensor_driver:main',
     'human_robot_ik = rehab_robot.nodes.human_robot_ik:main',
     'circle_trajectory = rehab_robot.nodes.circle_trajectory:main',
+    'controller = rehab_robot.nodes.controller:main',
 ]
