@@ -115,7 +115,10 @@ def add_tf(bag_dir: os.PathLike | str, out_dir: os.PathLike | str | None = None,
     if out_dir.exists():
         raise TfBagError(f'{out_dir} exists already; a bag is never overwritten (choose another --out)')
     topics = _topics(bag_dir)
-    tree = TfTree.from_urdf(_urdf(bag_dir))
+    try:
+        tree = TfTree.from_urdf(_urdf(bag_dir))
+    except InvalidInput as exc:
+        raise TfBagError(f'{bag_dir}: its {graph.ROBOT_DESCRIPTION.name} is no usable URDF: {exc}') from exc
     meta = read_metadata(bag_dir) or {}
     start_ns, end_ns = bag_span_ns(bag_dir)
     custom = dict(meta.get('custom_data') or {})
@@ -188,7 +191,10 @@ def _write_all(writer: BagWriter, bag_dir: Path, topics: dict[str, str], qos: di
                tree: TfTree, gate: RateGate, start_ns: int, result: TfResult) -> None:
     store = get_typestore(Stores.ROS2_JAZZY)
     for name, msgtype in topics.items():
-        writer.add_topic(name, msgtype, qos=qos.get(name))
+        try:
+            writer.add_topic(name, msgtype, qos=qos.get(name))
+        except LookupError as exc:   # the copy needs the type's definition for its schema
+            raise TfBagError(f'{bag_dir}: cannot copy {name}: {exc}') from exc
     writer.add_topic(TF_STATIC_TOPIC, TF_TYPE, qos=TF_STATIC_QOS)
     writer.add_topic(TF_TOPIC, TF_TYPE, qos=TF_QOS)
     static = tree.static_transforms()

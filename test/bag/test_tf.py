@@ -270,3 +270,15 @@ def test_header_stamp_is_read_from_the_bytes_as_rosbags_decodes_it():
         big = store.serialize_cdr(store.deserialize_cdr(raw, graph.JOINT_STATES.type_name),
                                   graph.JOINT_STATES.type_name, little_endian=False)
         assert header_stamp_ns(bytes(big)) == ns
+
+
+def test_a_robot_description_that_is_no_urdf_exits_2_saying_so(tmp_path, capsys):
+    bag = tmp_path / 'bad_urdf'
+    with BagWriter(bag) as w:
+        for spec in (graph.ROBOT_DESCRIPTION, graph.JOINT_STATES):
+            w.add_topic(spec.name, spec.type_name, qos=spec.qos)
+        w.write_message(graph.ROBOT_DESCRIPTION.name, START_NS, convert.robot_description_msg('<robot><joint'))
+        w.write_message(graph.JOINT_STATES.name, START_NS, convert.joint_state_msg(1.0, position=np.zeros(9)))
+    assert tf_command.run(_args(bag)) == 2
+    assert 'no usable URDF' in capsys.readouterr().err
+    assert not default_out_dir(bag).exists()
