@@ -28,7 +28,6 @@ be changed while running (validated; the solver is rebuilt, continuity kept).
 from __future__ import annotations
 
 import math
-import signal
 import sys
 from collections import Counter
 
@@ -169,12 +168,7 @@ def main(args: list[str] | None = None) -> int:
     if help_requested(sys.argv[1:] if args is None else args):
         print(usage(NODE_NAME, __doc__, PARAMS), end='')
         return 0
-    code = run_node(HumanRobotIk, args)
-    # The node is closed: a second Ctrl-C / SIGTERM arriving during interpreter teardown (Python has
-    # restored the default handlers by then) must not turn exit 0 into death by signal.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    return code
+    return run_node(HumanRobotIk, args)
 
 
 if __name__ == '__main__':

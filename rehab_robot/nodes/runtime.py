@@ -244,7 +244,16 @@ def run_node(factory: Callable[..., RehabNode], args: list[str] | None = None, *
     finally:
         code = _close(node, code)
         rclpy.try_shutdown(context=context)
+        _ignore_late_signals()
     return code
+
+
+def _ignore_late_signals() -> None:
+    """The node is down: ignore SIGINT/SIGTERM from now on. Python's finalisation restores the default
+    handlers, so a second signal (a supervisor repeating itself) would otherwise end the process by
+    the signal instead of with the clean exit code."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def _drain(spinner, node: RehabNode) -> None:
