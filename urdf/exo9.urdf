@@ -16,6 +16,7 @@
   </joint>
   <link name="link1">
     <inertial><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="2.0"/><inertia ixx="0.010416666666666666" ixy="0.0" ixz="0.0" iyy="0.010416666666666666" iyz="0.0" izz="0.013333333333333336"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
   </link>
   <joint name="joint1" type="prismatic">
     <parent link="base_link"/>
@@ -32,6 +33,8 @@
   </joint>
   <link name="link2">
     <inertial><origin xyz="0.06588235294117646 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="1.7"/><inertia ixx="0.0019150000000000003" ixy="0.0" ixz="0.0" iyy="0.018272009803921567" iyz="0.0" izz="0.01747200980392157"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="0.16 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.32"/></geometry></visual>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
@@ -48,6 +51,8 @@
   </joint>
   <link name="link3">
     <inertial><origin xyz="0.06999999999999999 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="1.6"/><inertia ixx="0.0017550000000000005" ixy="0.0" ixz="0.0" iyy="0.01765083333333333" iyz="0.0" izz="0.016930833333333332"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="0.16 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.32"/></geometry></visual>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/>
@@ -64,6 +69,8 @@
   </joint>
   <link name="link4">
     <inertial><origin xyz="0.016 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="1.5"/><inertia ixx="0.0019400000000000003" ixy="0.0" ixz="0.0" iyy="0.003386" iyz="0.0" izz="0.002506"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="0.06 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.12"/></geometry></visual>
   </link>
   <joint name="joint4" type="revolute">
     <parent link="link3"/>
@@ -80,6 +87,7 @@
   </joint>
   <link name="link5">
     <inertial><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="0.8"/><inertia ixx="0.001071666666666667" ixy="0.0" ixz="0.0" iyy="0.001071666666666667" iyz="0.0" izz="0.00081"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
   </link>
   <joint name="joint5" type="revolute">
     <parent link="link4"/>
@@ -96,6 +104,8 @@
   </joint>
   <link name="link6">
     <inertial><origin xyz="0.0 0.0 0.21333333333333335" rpy="0.0 0.0 0.0"/><mass value="1.5"/><inertia ixx="0.01623979166666667" ixy="0.0" ixz="0.0" iyy="0.01623979166666667" iyz="0.0" izz="0.0008062500000000003"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="0.0 0.0 0.16" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.02" length="0.32"/></geometry></visual>
   </link>
   <joint name="joint6" type="revolute">
     <parent link="link5"/>
@@ -112,6 +122,8 @@
   </joint>
   <link name="link7">
     <inertial><origin xyz="1.0348265452795136e-17 0.16899999999999998 0.0" rpy="0.0 0.0 0.0"/><mass value="1.0"/><inertia ixx="0.0067137916666666665" ixy="-3.867230483907484e-19" ixz="0.0" iyy="0.0003981249999999999" iyz="0.0" izz="0.006711916666666668"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="7.960204194457797e-18 0.13 0.0" rpy="0.0 1.5707963267948966 1.5707963267948966"/><geometry><cylinder radius="0.02" length="0.26"/></geometry></visual>
   </link>
   <joint name="joint7" type="revolute">
     <parent link="link6"/>
@@ -128,6 +140,8 @@
   </joint>
   <link name="link8">
     <inertial><origin xyz="0.033333333333333326 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="0.30000000000000004"/><inertia ixx="7.291666666666669e-05" ixy="0.0" ixz="0.0" iyy="0.0001072916666666667" iyz="0.0" izz="8.562500000000001e-05"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="0.02 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/><geometry><cylinder radius="0.02" length="0.04"/></geometry></visual>
   </link>
   <joint name="joint8" type="revolute">
     <parent link="link7"/>
@@ -144,6 +158,8 @@
   </joint>
   <link name="link_v1">
     <inertial><origin xyz="2.4492935982947064e-18 0.04 0.0" rpy="0.0 0.0 0.0"/><mass value="0.1"/><inertia ixx="5.583333333333333e-05" ixy="-3.112643947832856e-21" ixz="0.0" iyy="4.9999999999999996e-06" iyz="0.0" izz="5.583333333333333e-05"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.015" length="0.03"/></geometry></visual>
+    <visual><origin xyz="2.4492935982947064e-18 0.04 0.0" rpy="0.0 1.5707963267948966 1.5707963267948966"/><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
   </link>
   <joint name="joint_v1" type="fixed">
     <parent link="link8"/>
@@ -158,6 +174,7 @@
   </joint>
   <link name="link_v2">
     <inertial><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><mass value="0.05"/><inertia ixx="7.499999999999999e-06" ixy="0.0" ixz="0.0" iyy="7.499999999999999e-06" iyz="0.0" izz="7.499999999999999e-06"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.015" length="0.03"/></geometry></visual>
   </link>
   <joint name="joint_v2" type="fixed">
     <parent link="link_v1"/>
@@ -172,6 +189,8 @@
   </joint>
   <link name="link9">
     <inertial><origin xyz="0.0 0.0 0.04" rpy="0.0 0.0 0.0"/><mass value="0.15"/><inertia ixx="8.843750000000002e-05" ixy="0.0" ixz="0.0" iyy="8.843750000000002e-05" iyz="0.0" izz="1.6875000000000004e-05"/></inertial>
+    <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.04" length="0.08"/></geometry></visual>
+    <visual><origin xyz="0.0 0.0 0.04" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
   </link>
   <joint name="joint9" type="revolute">
     <parent link="link_v2"/>

@@ -82,6 +82,15 @@ def _body(row: DHRow, tip: tuple[float, float, float]) -> rb.Part:
     raise ValueError(f'no body for DH row {name!r}')
 
 
+def _visuals(row: DHRow, tip: tuple[float, float, float]) -> tuple[str, ...]:
+    """What a viewer draws for a link: its tube from O_{i−1} to O_i and the housing of its joint."""
+    radius, length = (0.04, 0.08) if row.joint is not None else (0.015, 0.03)   # joint drive or U-link corner
+    housing = (ux.cylinder_visual((0.0, 0.0, 0.0), None, radius, length=length),)
+    if sum(t * t for t in tip) < 1e-12:
+        return housing
+    return housing + (ux.cylinder_visual((0.0, 0.0, 0.0), tip, 0.02),)
+
+
 def exo9_urdf(geometry: ExoGeometry) -> str:
     """The exoskeleton's URDF text for ``geometry`` (deterministic: same geometry, same bytes)."""
     rows = geometry.dh_rows()
@@ -99,7 +108,8 @@ def exo9_urdf(geometry: ExoGeometry) -> str:
         child = _link_name(row)
         xyz, rpy = _constant_part(row)
         body = _body(row, xyz)
-        el.append(ux.link(child, ux.Inertial(mass=body.mass, com=body.com, inertia=body.inertia)))
+        el.append(ux.link(child, ux.Inertial(mass=body.mass, com=body.com, inertia=body.inertia),
+                          _visuals(row, xyz)))
         if row.joint is None:
             el.append(ux.joint(f'joint_{row.name.lower()}', 'fixed', parent, child,
                                xyz=prev_xyz, rpy=prev_rpy))

@@ -58,11 +58,29 @@ def inertial(spec: Inertial) -> str:
     )
 
 
-def link(name: str, spec: Inertial | None = None) -> str:
-    """``<link>``, with an inertial block when ``spec`` is given (a massless frame otherwise)."""
-    if spec is None:
+def link(name: str, spec: Inertial | None = None, visuals: tuple[str, ...] = ()) -> str:
+    """``<link>``, with an inertial block when ``spec`` is given (a massless frame otherwise) and
+    the given ``<visual>`` elements (what viewers such as Foxglove and RViz draw)."""
+    if spec is None and not visuals:
         return f'  <link name={quoteattr(name)}/>'
-    return f'  <link name={quoteattr(name)}>\n    {inertial(spec)}\n  </link>'
+    body = ([inertial(spec)] if spec is not None else []) + list(visuals)
+    return f'  <link name={quoteattr(name)}>\n    ' + '\n    '.join(body) + '\n  </link>'
+
+
+def cylinder_visual(start, end, radius: float, *, length: float | None = None) -> str:
+    """``<visual>`` of a cylinder [m] from ``start`` to ``end`` (link frame); with ``length`` given, a
+    cylinder of that length centred on ``start`` along the link's z axis instead (a joint housing)."""
+    import math
+    if length is not None:
+        centre, rpy, height = tuple(start), (0.0, 0.0, 0.0), length
+    else:
+        d = [e - s for s, e in zip(start, end)]
+        height = math.sqrt(sum(c * c for c in d))
+        centre = tuple((s + e) / 2 for s, e in zip(start, end))
+        # Rz(yaw)·Ry(pitch) turns the cylinder's z axis onto the segment.
+        rpy = (0.0, math.atan2(math.hypot(d[0], d[1]), d[2]), math.atan2(d[1], d[0]))
+    return (f'<visual>{origin(centre, rpy)}<geometry><cylinder radius="{fmt(radius)}" '
+            f'length="{fmt(height)}"/></geometry></visual>')
 
 
 @dataclass(frozen=True, kw_only=True)

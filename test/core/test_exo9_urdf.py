@@ -140,3 +140,15 @@ def test_joint_limits_come_from_the_geometry():
         assert model.upperPositionLimit[k] == geometry.limits[name].upper
         assert model.velocityLimit[k] == geometry.limits[name].velocity
         assert model.effortLimit[k] == geometry.limits[name].effort
+
+
+def test_every_moving_link_has_visual_geometry_that_pinocchio_reads():
+    import xml.etree.ElementTree as ET
+    import pinocchio as pin
+    text = (config.urdf_path('exo9.urdf')).read_text()
+    root = ET.fromstring(text)
+    massive = [l for l in root.iter('link') if l.find('inertial') is not None]
+    assert massive and all(l.find('visual') is not None for l in massive)
+    model = pin.buildModelFromXML(text)
+    geom = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
+    assert geom.ngeoms == sum(len(l.findall('visual')) for l in root.iter('link'))
