@@ -26,7 +26,8 @@ input ages on a steady clock, runs the watchdog, and reports on /controller/stat
 * Every message is validated (convert.py): a bad one is dropped with a throttled warning naming the
   problem and counted; it never changes the command. A bad /joint_states is answered (if its stamp is
   new) with the command in force and reported to the core, which latches INVALID_INPUT after
-  ``max_consecutive_invalid`` in a row.
+  ``max_consecutive_invalid`` in a row. A /joint_states re-sent with the stamp just answered gets the
+  same command again (the robot missed it); an older stamp is rejected.
 
 Commands (/controller/command): 'rearm', 'hold', 'stop' (operator protective stop), 'mode passive',
 'mode active'.
@@ -34,8 +35,6 @@ Commands (/controller/command): 'rearm', 'hold', 'stop' (operator protective sto
 from __future__ import annotations
 
 import math
-import os
-import signal
 import sys
 import time
 from collections import Counter, deque
@@ -58,6 +57,7 @@ from ..core.lockstep import InputRequirement, missing_inputs
 from ..core.modes import Mode
 from ..core.pid import PidGains
 from ..core.safety import InputAges, RearmRefused, SafetyConfig
+from .node_help import help_requested, usage
 from .runtime import ParamSpec, RehabNode, run_node
 
 OK, WARN, ERROR = 0, 1, 2
@@ -197,6 +197,7 @@ class ControllerNode(RehabNode):
         self.lockstep_timeouts = 0
         self.answered = 0
         self.last_torque = np.zeros(N_JOINTS)
+        self._last_cmd_ns: int | None = None        # stamp of the last /joint_commands sent
         self.note = ''                              # outcome of the last operator command
         self._last_reject: tuple[float, str] = (-math.inf, '')
         self._logged_mode = Mode.HOLD
@@ -246,6 +247,9 @@ class ControllerNode(RehabNode):
                 self._last_js_ns = stamp_ns
                 self._publish_command(stamp_ns, self._held_torque())
             return
+        if stamp_ns == self._last_js_ns:
+            self._answer_again(stamp_ns)
+            return
         if not new:
             self._reject(JOINT_STATES, InvalidInput('header.stamp', stamp_ns,
                                                     f'not after the previous /joint_states ({self._last_js_ns} ns)'))
@@ -260,6 +264,13 @@ class ControllerNode(RehabNode):
             self._answer_ready(now)
         else:
             self._answer(js, now)
+
+    def _answer_again(self, stamp_ns: int) -> None:
+        """A re-sent /joint_states (the robot missed our answer, e.g. before its subscription matched):
+        send the same command again; the control step is not repeated."""
+        if self._last_cmd_ns == stamp_ns:
+            self._publish_command(stamp_ns, self.last_torque)
+        # else: still waiting for its inputs (lockstep); it will be answered once
 
     def _on_interaction(self, msg) -> None:
         self._accept(INTERACTION, msg, lambda m: joint_state_from_msg(m, require=('effort',)).effort)
@@ -403,6 +414,7 @@ class ControllerNode(RehabNode):
 
     def _publish_command(self, stamp_ns: int, torque: np.ndarray) -> None:
         self.last_torque = np.asarray(torque, dtype=float)
+        self._last_cmd_ns = stamp_ns
         self._cmd_pub.publish(with_stamp_ns(joint_command_msg(0.0, self.last_torque), stamp_ns))
 
     # -- lockstep ----------------------------------------------------------------------------------
@@ -657,37 +669,14 @@ class ControllerNode(RehabNode):
         self._status_pub.publish(status_msg(now, name='controller', level=level, message=message, values=values))
 
 
-def usage() -> str:
-    """The text of ``controller --help``: what the node does and its parameters."""
-    lines = ['usage: controller [--help] [--ros-args [-p name:=value ...] [--params-file config/controller.yaml]]',
-             '', __doc__.strip(), '', 'parameters:']
-    for spec in PARAMS:
-        bounds = f', [{spec.lo:g}, {spec.hi:g}]' if spec.lo is not None else ''
-        choices = f', one of {"|".join(spec.choices)}' if spec.choices else ''
-        ro = ', read-only' if spec.read_only else ''
-        lines.append(f'  {spec.name} = {spec.default!r}{bounds}{choices}{ro}\n      {spec.description}')
-    lines.append('  use_sim_time = False\n      true: lockstep with sim_hardware (sim time from /clock)')
-    return '\n'.join(lines)
-
-
 def main(args: list[str] | None = None) -> int:
     argv = list(sys.argv if args is None else args)
-    own = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
-    if '--help' in own or '-h' in own:
-        print(usage())
+    if help_requested(argv[1:]):
+        print(usage('controller', __doc__, PARAMS))
         return 0
-    # EventsExecutor through run_node's spin_once loop: ~half the CPU of SingleThreadedExecutor at 500 Hz.
-    code = run_node(ControllerNode, argv, executor=os.environ.get('CTL_EXECUTOR', 'events'))
-    ignore_late_signals()
-    return code
-
-
-def ignore_late_signals() -> None:
-    """Ignore SIGINT/SIGTERM from now on: the node is already down, and Python's finalisation resets a
-    Python handler to the default action, so a second signal (a supervisor repeating itself) would
-    otherwise end the process with -SIGINT instead of the clean exit code."""
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, signal.SIG_IGN)
+    # EventsExecutor through run_node's spin_once loop: 0.35 of a core at 500 Hz against 0.55 for
+    # SingleThreadedExecutor (README: controller).
+    return run_node(ControllerNode, argv, executor='events')
 
 
 if __name__ == '__main__':

@@ -12,7 +12,6 @@ import numpy as np
 from rehab_robot import convert, graph
 from rehab_robot.config import urdf_path
 from rehab_robot.core.control_defaults import MOVEMENT_GATES
-from rehab_robot.nodes.controller import ignore_late_signals
 from rehab_robot.nodes.runtime import ParamSpec, RehabNode, run_node
 
 POSE = [1.10, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0]
@@ -57,6 +56,4 @@ class FakeRobot(RehabNode):
 
 
 if __name__ == '__main__':
-    code = run_node(FakeRobot, executor='events')
-    ignore_late_signals()
-    sys.exit(code)
+    sys.exit(run_node(FakeRobot, executor='events'))

@@ -314,7 +314,7 @@ def test_mode_command_switches_mode_and_stop_latches(ros_graph):
     assert status.values['mode'] == 'hold'
 
 
-def test_lockstep_answers_only_once_the_interaction_torque_of_that_instant_is_in(ros_graph):
+def test_lockstep_answers_only_once_the_interaction_torque_of_that_instant_is_in_and_repeats_a_lost_answer(ros_graph):
     ctl = ros_graph.start(CONTROLLER, name='controller', params={'use_sim_time': True, 'joint_state_timeout': 1.0,
                                               'interaction_timeout': 1.0, 'lockstep_timeout': 1.0,
                                               'calibration_seconds': 0.0})
@@ -337,9 +337,13 @@ def test_lockstep_answers_only_once_the_interaction_torque_of_that_instant_is_in
     probe.publish(graph.FORCE_INTERACTION_TORQUE, effort_msg(np.zeros(9), stamp_ns=4 * ms))
     probe.publish(graph.JOINT_STATES, js_msg(POSE, stamp_ns=4 * ms))
     ros_graph.wait_for(lambda: 4 * ms in stamps(), 5, 'the answer to t = 4 ms')
+    probe.publish(graph.JOINT_STATES, js_msg(POSE, stamp_ns=4 * ms))    # re-sent: the robot missed our answer
+    ros_graph.wait_for(lambda: stamps().count(4 * ms) == 2, 5, 'the same answer to the re-sent t = 4 ms')
     probe.publish(graph.JOINT_STATES, js_msg(POSE, stamp_ns=6 * ms))    # its torque never comes
     ros_graph.wait_for(lambda: 6 * ms in stamps(), 5, 'the answer to t = 6 ms after lockstep_timeout')
-    assert stamps() == [2 * ms, 4 * ms, 6 * ms]
+    assert stamps() == [2 * ms, 4 * ms, 4 * ms, 6 * ms]
+    assert commands[1].effort == commands[2].effort
+    assert probe.counter('joint_states') == 0
     probe.wait_status(lambda s: s.values['lockstep_timeouts'] == '1', 5, 'the lockstep timeout counted')
     assert 'without interaction' in ctl.output()
     assert ctl.stop(signal.SIGTERM, timeout=2.0) == 0, ctl.output()
