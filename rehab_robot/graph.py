@@ -145,10 +145,17 @@ FORCE_RAW = TopicSpec(
     name='/force/raw', type_name='std_msgs/msg/Float64MultiArray', qos=STREAM_QOS, rate_hz=500.0,
     units='V (bridge output)', frame='', publisher='sim_hardware',
     description=f'raw strain-gauge bridge signals, samples × sensors ({", ".join(FORCE_SENSORS)})')
+def sensor_frame(sensor: str) -> str:
+    """The URDF frame a force sensor's wrench is expressed in: the cuff it sits on."""
+    force_topic(sensor)
+    return 'upper_arm_cuff' if sensor.startswith('upper_arm') else 'forearm_cuff'
+
+
 FORCE_SENSOR_TOPICS = tuple(
     TopicSpec(name=force_topic(s), type_name='geometry_msgs/msg/WrenchStamped', qos=STREAM_QOS,
-              rate_hz=500.0, units='N, N·m', frame=f'{s}_sensor', publisher='force_sensor_driver',
-              description=f'calibrated, tared, filtered {s.replace("_", " ")} force')
+              rate_hz=500.0, units='N, N·m', frame=sensor_frame(s), publisher='force_sensor_driver',
+              description=f'calibrated, tared, filtered {s.replace("_", " ")} force, along the sensor\'s axis '
+                          'in its cuff frame')
     for s in FORCE_SENSORS)
 HUMAN_ARM_POSE = TopicSpec(
     name='/human/arm_pose', type_name='geometry_msgs/msg/PoseArray', qos=STREAM_QOS, rate_hz=100.0,

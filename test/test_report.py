@@ -90,7 +90,7 @@ def write_session(path, *, extra_radius=0.0, tremor=0.0, mode='active', with_sim
         messages.append((t, '/emg/envelope', convert.block_msg(block)))
         f = 5.0 + 3.0 * math.sin(t)
         messages.append((t, '/force/upper_arm_flexion',
-                         convert.wrench_msg(t, [f, 0.0, 1.0], [0.0, 0.0, 0.0], frame_id='upper_arm_flexion_sensor')))
+                         convert.wrench_msg(t, [f, 0.0, 1.0], [0.0, 0.0, 0.0], frame_id='upper_arm_cuff')))
         messages.append((t, '/force/interaction_torque', convert.joint_command_msg(t, np.full(9, 0.1 * f))))
         messages.append((t, '/joint_commands', convert.joint_command_msg(t, np.linspace(-2.0, 2.0, 9))))
         if i % 10 == 0:

@@ -111,7 +111,7 @@ class ForceSensorDriver(RehabNode):
         self._specs = sensor_specs(v)
         self._directions = [np.asarray(s.direction, dtype=float) for s in self._specs]
         # Reused every sample (refilled in place): building 5 messages at 500 Hz costs ~6 % of a core.
-        self._wrench_msgs = [wrench_msg(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), frame_id=f'{s}_sensor')
+        self._wrench_msgs = [wrench_msg(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), frame_id=graph.sensor_frame(s))
                              for s in SENSOR_NAMES]
         self._tau_msg = joint_state_msg(0.0, effort=np.zeros(len(JOINT_NAMES)))
         self._dt_ns = int(round(1e9 / v['sample_rate']))

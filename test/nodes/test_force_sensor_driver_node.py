@@ -81,7 +81,7 @@ class Hardware:
                         10.0, f'the answer to the block with its last sample at {stamp} ns')
         forces = []
         for spec, s in zip(default_sensors(), SENSOR_NAMES):
-            _, f, t = convert.wrench_from_msg(got(self.wrenches[s])[0], frame_id=f'{s}_sensor')
+            _, f, t = convert.wrench_from_msg(got(self.wrenches[s])[0], frame_id=graph.sensor_frame(s))
             np.testing.assert_array_equal(t, 0.0)
             forces.append(f @ np.asarray(spec.direction))
             np.testing.assert_allclose(f, forces[-1] * np.asarray(spec.direction), atol=1e-12)
