@@ -18,8 +18,10 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml rehab_robot_entry_poin
 	for f in $(VENV)/lib/rehab_robot/*; do ln -sf "../lib/rehab_robot/$$(basename $$f)" $(VENV)/bin/; done
 	touch $(STAMP)
 
+# The main job: an active-mode circle session with the default patient, on simulated hardware,
+# recorded under bags/ (ROS_DOMAIN_ID from the environment, default 0).
 run: setup
-	$(VENV)/bin/rehab-robot run
+	$(VENV)/bin/rehab-robot session --mode active --task circle --record bags
 
 test: setup
 	$(PY) -m pytest $(PYTEST_ARGS)
