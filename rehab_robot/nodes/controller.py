@@ -6,8 +6,8 @@ EMG-gated impedance, mode switch, protective stop, safe hold); this node validat
 input ages on a steady clock, runs the watchdog, and reports on /controller/status.
 
 * Start-up: not armed until /robot_description (the URDF → ExoModel gravity) and a first
-  /force/interaction_torque are in; until then each /joint_states is answered with gravity
-  compensation only (zero torque before the URDF). The controller starts in HOLD and switches to
+  /force/interaction_torque are in; until then each /joint_states is answered with the core's safe
+  hold around the first pose (zero torque before the URDF). The controller starts in HOLD and switches to
   ``mode`` once ``calibration_seconds`` of graph time (from the first /joint_states stamp) are over
   and that mode's input is in (passive: a fresh /robot/joint_targets; active: a fresh /emg/trigger,
   unless ``emg_trigger`` is false). A protective stop before that cancels the automatic switch.
@@ -56,6 +56,7 @@ from ..core.joint_vector import N_JOINTS
 from ..core.lockstep import InputRequirement, missing_inputs
 from ..core.modes import Mode
 from ..core.pid import PidGains
+from ..core.safe_hold import hold_torque
 from ..core.safety import InputAges, RearmRefused, SafetyConfig
 from .node_help import help_requested, usage
 from .runtime import ParamSpec, RehabNode, run_node
@@ -181,7 +182,6 @@ class ControllerNode(RehabNode):
         self.lockstep = bool(self.get_parameter('use_sim_time').value)
         self._all_triggered = {m: True for m in self.config.impedance.movement_gates}
         self._target_range = self.config.joint_range.allowed()
-        self._effort = np.asarray(defaults.EFFORT_LIMITS)
 
         self.controller: Controller | None = None
         self.model: ExoModel | None = None
@@ -198,6 +198,7 @@ class ControllerNode(RehabNode):
         self.answered = 0
         self.last_torque = np.zeros(N_JOINTS)
         self._last_cmd_ns: int | None = None        # stamp of the last /joint_commands sent
+        self._prearm_pose: np.ndarray | None = None
         self.note = ''                              # outcome of the last operator command
         self._last_reject: tuple[float, str] = (-math.inf, '')
         self._logged_mode = Mode.HOLD
@@ -355,7 +356,7 @@ class ControllerNode(RehabNode):
 
     def _answer(self, js: Sample, now: float) -> None:
         if not self._armed_ready():
-            self._publish_command(js.stamp_ns, self._unarmed_torque(js.value.position))
+            self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
             self._update_status()
             return
         self._maybe_start_mode(js.stamp_ns, now)
@@ -406,11 +407,16 @@ class ControllerNode(RehabNode):
             return self.controller.fallback_output().torque
         return self.last_torque
 
-    def _unarmed_torque(self, q: np.ndarray) -> np.ndarray:
-        """Before arming: gravity compensation at the measured pose (no feedback), zero without a model."""
+    def _unarmed_torque(self, sample) -> np.ndarray:
+        """Before arming: the core's safe hold (soft damped PD + gravity) around the first pose seen with
+        the model — gravity alone would let the patient's arm, which the URDF lacks, sink. Zero torque
+        without a model (what sim_hardware applies anyway when no command comes)."""
         if self.model is None:
             return np.zeros(N_JOINTS)
-        return np.clip(self.model.gravity_torque(q), -self._effort, self._effort)
+        if self._prearm_pose is None:
+            self._prearm_pose = sample.position.copy()
+        return hold_torque(self.config.hold, hold_pose=self._prearm_pose, q=sample.position, qd=sample.velocity,
+                           gravity=self.model.gravity_torque(sample.position))
 
     def _publish_command(self, stamp_ns: int, torque: np.ndarray) -> None:
         self.last_torque = np.asarray(torque, dtype=float)

@@ -8,6 +8,7 @@ input that got through and moved a setpoint would show as a changed torque.
 """
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -299,15 +300,34 @@ def test_killing_the_joint_state_publisher_stops_within_100_ms_and_rearm_waits_f
     assert status.values['stop_reason'] == 'joint_position' and 'joint5' in status.message, status
 
 
-def test_mode_command_switches_mode_and_stop_latches(ros_graph):
+def test_mode_command_and_parameter_switch_mode_and_stop_latches_until_rearm(ros_graph):
     start_graph(ros_graph)
     probe = Probe(ros_graph)
     probe.wait_status(lambda s: s.level == 0 and s.values['mode'] == 'passive', START_TIMEOUT, 'passive mode')
     for text, mode in (('mode active', 'active'), ('hold', 'hold'), ('mode passive', 'passive')):
         probe.command(text)
         probe.wait_status(lambda s: s.values['mode'] == mode, 10, f'{mode} after {text!r}')
+    # The `mode` parameter switches like the command; bad values and read-only parameters are refused.
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    client = AsyncParameterClient(ros_graph.node, 'controller')
+    ros_graph.wait_for(client.services_are_ready, 20, 'the controller parameter services')
+
+    def set_(name, value):
+        future = client.set_parameters([Parameter(name, value=value)])
+        ros_graph.wait_for(future.done, 10, f'set {name}')
+        return future.result().results[0]
+    assert set_('mode', 'active').successful
+    probe.wait_status(lambda s: s.values['mode'] == 'active', 10, "active after mode:='active'")
+    for name, value, why in (('mode', 'fast', 'one of'), ('lockstep_timeout', math.nan, 'lockstep_timeout'),
+                             ('lockstep_timeout', 9.0, 'lockstep_timeout'), ('gain_scale', 1.5, '')):
+        result = set_(name, value)
+        assert not result.successful and why in result.reason, (name, value, result.reason)
+
     probe.command('stop')
     status = probe.wait_status(lambda s: s.level == ERROR, 5, 'the operator stop')
+    result = set_('mode', 'passive')
+    assert not result.successful and 'protective stop' in result.reason, result.reason
     assert status.values['stop_reason'] == 'operator'
     probe.command('rearm')
     status = probe.wait_status(lambda s: s.level != ERROR, 5, 'the re-arm after an operator stop')
@@ -327,7 +347,15 @@ def test_lockstep_answers_only_once_the_interaction_torque_of_that_instant_is_in
     probe.wait_status(lambda s: '/robot_description' not in s.message, 10, 'the model')
     ms = 1_000_000
     stamps = lambda: [convert.stamp_to_ns(c.header.stamp) for c in commands]  # noqa: E731
-    probe.publish(graph.FORCE_INTERACTION_TORQUE, effort_msg(np.zeros(9), stamp_ns=0))   # first one: arms
+    sent = [0]
+
+    def interaction_in() -> bool:   # the first one arms; re-sent (stamps < 2 ms) until it is in
+        probe.publish(graph.FORCE_INTERACTION_TORQUE, effort_msg(np.zeros(9), stamp_ns=sent[0]))
+        sent[0] += 1
+        t0 = time.monotonic()
+        ros_graph.wait_for(lambda: time.monotonic() - t0 > 0.1, 1)
+        return '/force/interaction_torque' not in probe.status.message
+    ros_graph.wait_for(interaction_in, 10, 'the first interaction torque')
     probe.publish(graph.JOINT_STATES, js_msg(POSE, stamp_ns=2 * ms))
     t0 = time.monotonic()
     ros_graph.wait_for(lambda: time.monotonic() - t0 > 0.3, 2)
