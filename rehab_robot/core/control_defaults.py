@@ -30,6 +30,22 @@ JOINT_INERTIA = (15.0, 3.0, 1.5, 0.8, 0.6, 0.1, 0.12, 0.02, 0.02)
 #: arm and wrist. Rehabilitation needs compliance more than precision (paper §IV.A): low gains keep
 #: the robot soft against the patient and well below the 500 Hz loop's limit.
 JOINT_BANDWIDTH = (2 * math.pi * 1.5,) * 4 + (2 * math.pi * 2.0,) * 5
+#: Passive mode is position control (the robot carries a patient who cannot move): its bandwidth is
+#: PASSIVE_BANDWIDTH_FACTOR × JOINT_BANDWIDTH (3 Hz carriage, 4 Hz arm and wrist). Measured on the
+#: closed loop (plant + straps + following patient, 500 Hz, the plant's 1 ms command delay, circle of
+#: 8 s): with the computed-torque feed-forward the robot's own wrist error is 0.5 mm RMS here against
+#: 1.5 mm at factor 1 and 0.43 mm at factor 3 (which starts to ring on the humeral rotation joint).
+PASSIVE_BANDWIDTH_FACTOR = 2.0
+
+# --- feed-forward (passive mode, computed_torque.py) ------------------------------------------
+#: The drives' nominal data (datasheet values: reflected rotor inertia [kg·m² | kg], viscous
+#: [N·m·s/rad | N·s/m] and Coulomb [N·m | N] friction, tanh smoothing velocity [rad/s | m/s]);
+#: the simulator's drives (exo_dynamics.DEFAULT_DRIVES) are built from the same sheet. The URDF
+#: holds only the links, so without these the feed-forward misses most of the column's inertia.
+DRIVE_ARMATURE = (2.0, 0.05, 0.05, 0.05, 0.05, 0.02, 0.02, 0.005, 0.005)
+DRIVE_VISCOUS = (40.0, 0.5, 0.5, 0.5, 0.5, 0.2, 0.2, 0.02, 0.02)
+DRIVE_COULOMB = (15.0, 0.5, 0.5, 0.5, 0.5, 0.3, 0.3, 0.05, 0.05)
+DRIVE_COULOMB_VELOCITY = (0.02,) * 9
 #: Derivative filter: time constant T_d / N (T_d = K_d / K_p).
 DERIVATIVE_FILTER_N = 10.0
 #: Actuator effort limits [N | N·m] (dh.DEFAULT_LIMITS): the PID output saturates here.

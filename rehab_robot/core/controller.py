@@ -3,6 +3,12 @@
 Per step: validate the inputs → safety checks (latching protective stop) → mode switch gives the
 setpoint (passive: IK targets; active: EMG-gated impedance target, eq. 23; hold) → local PID with
 gravity compensation and the optional FEL feed-forward as feed-forward → torque-saturation watch.
+
+Passive mode is position control along the IK targets: when the inputs carry the control time and
+the targets' stamp, the setpoint is the smooth trajectory through the targets at that time
+(target_trajectory.py) instead of their 100 Hz staircase, with computed-torque feed-forward of its
+velocity and acceleration (computed_torque.py, when the controller has the robot's inverse
+dynamics), and the PID runs at ``passive_bandwidth_factor`` × its bandwidth (pid.faster).
 While stopped, the output is the safe hold (safe_hold.py) until ``rearm`` succeeds.
 
 Invalid inputs (non-finite, wrong sizes, unknown movements, targets outside the joint limits /
@@ -19,13 +25,16 @@ from enum import Enum
 
 import numpy as np
 
-from .errors import InvalidInput, SafetyLimitExceeded
+from . import control_defaults as defaults
+from .errors import ConfigurationError, InvalidInput, SafetyLimitExceeded
 from .impedance import ImpedanceConfig, GatedImpedanceTarget, direction_gates
 from .joint_range import JointRange
 from .joint_vector import N_JOINTS, check_dt, joint_vector
 from .modes import Mode, ModeConfig, ModeSwitch
-from .pid import JointPid, PidGains
+from .computed_torque import ComputedTorque, DriveModel, InverseDynamics
+from .pid import JointPid, PidGains, faster
 from .safe_hold import HoldConfig, hold_torque
+from .target_trajectory import Setpoint, TargetTrajectory, TrajectoryConfig
 from .safety import (BLIND_REASONS, InputAges, ProtectiveStop, ProtectiveStopActive, SafetyConfig,
                      SafetyViolation, StopReason, TorqueSaturationMonitor, check_ages, check_interaction,
                      check_positions, check_robot, check_speeds)
@@ -55,6 +64,15 @@ class ControllerConfig:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     hold: HoldConfig = field(default_factory=HoldConfig)
     joint_range: JointRange = field(default_factory=JointRange)
+    #: passive mode's PID bandwidth as a multiple of ``pid``'s (control_defaults.PASSIVE_BANDWIDTH_FACTOR)
+    passive_bandwidth_factor: float = defaults.PASSIVE_BANDWIDTH_FACTOR
+    trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    drives: DriveModel = field(default_factory=DriveModel)
+
+    def __post_init__(self) -> None:
+        if not 0.25 <= self.passive_bandwidth_factor <= 4.0:
+            raise ConfigurationError('passive_bandwidth_factor', self.passive_bandwidth_factor,
+                                     'must be within [0.25, 4]')
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -65,7 +83,9 @@ class ControllerInputs:
     force sensors; targets [m | rad] from the IK (needed in passive mode); triggers: movement name
     → triggered (eq. 22; absent = not triggered); feedforward [N | N·m] (e.g. FEL) added to gravity
     compensation; force_magnitudes [N] per cuff sensor; robot_present from the node's graph view;
-    ages [s] of the inputs on a steady clock; dt [s] since the previous step.
+    ages [s] of the inputs on a steady clock; dt [s] since the previous step; time [s] the stamp of
+    the joint state and targets_time [s] the stamp of ``targets`` (same clock; both given: passive
+    mode tracks the smooth trajectory through the targets with feed-forward, module docstring).
     """
     q: np.ndarray
     qd: np.ndarray
@@ -77,6 +97,8 @@ class ControllerInputs:
     feedforward: np.ndarray | None = None
     force_magnitudes: tuple[float, ...] | np.ndarray | None = None
     robot_present: bool = True
+    time: float | None = None
+    targets_time: float | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -100,16 +122,25 @@ class _Valid:
     feedforward: np.ndarray
     forces: np.ndarray | None
     dt: float
+    time: float | None
+    targets_time: float | None
 
 
 class Controller:
     """Composition of PID, impedance, mode switch, safety and safe hold. Starts in HOLD."""
 
-    def __init__(self, config: ControllerConfig | None = None, gravity: GravityModel | None = None):
+    def __init__(self, config: ControllerConfig | None = None, gravity: GravityModel | None = None,
+                 dynamics: InverseDynamics | None = None):
+        """``gravity`` g(q) and ``dynamics`` (q, v, a) → τ (e.g. ExoModel.gravity_torque and
+        .inverse_dynamics); without ``dynamics`` passive mode has no computed-torque feed-forward."""
         self.config = config or ControllerConfig()
         self.gravity = gravity or zero_gravity
         cfg = self.config
         self.pid = JointPid(cfg.pid)
+        self._gains = {False: cfg.pid, True: faster(cfg.pid, cfg.passive_bandwidth_factor)}
+        self._passive_gains = False
+        self.trajectory = TargetTrajectory(cfg.trajectory)
+        self.computed_torque = None if dynamics is None else ComputedTorque(dynamics, cfg.drives)
         self.modes = ModeSwitch(cfg.modes, GatedImpedanceTarget(cfg.impedance, cfg.joint_range))
         self.latch = ProtectiveStop()
         self.saturation = TorqueSaturationMonitor(cfg.safety)
@@ -178,9 +209,21 @@ class Controller:
         if self.latch.stopped or self._trip(violations, valid.q):
             return self._hold(valid, g, blind=any(v.reason in BLIND_REASONS for v in violations))
 
-        setpoint = self.modes.step(q=valid.q, targets=valid.targets, interaction_torque=valid.tau,
-                                   triggers=inputs.triggers, dt=valid.dt)
-        pid = self.pid.step(setpoint, valid.q, valid.dt, feedforward=g + valid.feedforward, velocity=valid.qd)
+        desired = self._desired(valid)
+        setpoint = self.modes.step(q=valid.q, targets=None if desired is None else desired.position,
+                                   interaction_torque=valid.tau, triggers=inputs.triggers, dt=valid.dt)
+        passive = self.modes.mode is Mode.PASSIVE
+        if passive is not self._passive_gains:   # the integrator is in torque units: no bump
+            self.pid.set_gains(self._gains[passive])
+            self._passive_gains = passive
+        feedforward, setpoint_velocity = g + valid.feedforward, None
+        if passive and not self.modes.transitioning and desired is not None:
+            setpoint_velocity = desired.velocity
+            if self.computed_torque is not None:
+                feedforward = feedforward + self.computed_torque.feedforward(valid.q, desired.velocity,
+                                                                             desired.acceleration, g)
+        pid = self.pid.step(setpoint, valid.q, valid.dt, feedforward=feedforward, velocity=valid.qd,
+                            setpoint_velocity=setpoint_velocity)
         if self._trip(self.saturation.update(pid.demand, self._effort, valid.dt), valid.q):
             return self._hold(valid, g, blind=False)
         self._last_torque = pid.torque
@@ -199,6 +242,20 @@ class Controller:
                                 stop=self.latch.violation)
 
     # -- internals -------------------------------------------------------------------------------
+    def _desired(self, valid: _Valid) -> Setpoint | None:
+        """Passive mode's desired motion at this step: the trajectory through the stamped targets
+        (kept inside the allowed range: extrapolation must not leave what the IK checked), or the
+        latest target itself, without derivatives, when the inputs carry no times."""
+        if valid.targets is None:
+            return None
+        if valid.time is None or valid.targets_time is None:
+            zero = np.zeros(N_JOINTS)
+            return Setpoint(position=valid.targets, velocity=zero, acceleration=zero)
+        self.trajectory.add(valid.targets_time, valid.targets)
+        sp = self.trajectory.at(valid.time)
+        position = np.minimum(np.maximum(sp.position, self._target_lower), self._target_upper)
+        return Setpoint(position=position, velocity=sp.velocity, acceleration=sp.acceleration)
+
     def _trip(self, violations: list[SafetyViolation], q) -> bool:
         was_stopped = self.latch.stopped
         if self.latch.trip(violations) and not was_stopped:
@@ -252,6 +309,14 @@ class Controller:
             forces = joint_vector('force_magnitudes', inputs.force_magnitudes, n=n_forces)
         direction_gates(self.config.impedance.movement_gates, inputs.triggers)
         ff = np.zeros(N_JOINTS) if inputs.feedforward is None else joint_vector('feedforward', inputs.feedforward)
+        for name in ('time', 'targets_time'):
+            value = getattr(inputs, name)
+            if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise InvalidInput(name, value, 'must be a finite time [s] or None')
+        last = self.trajectory.newest_stamp
+        if inputs.targets_time is not None and last is not None and inputs.targets_time < last:
+            raise InvalidInput('targets_time', inputs.targets_time, f'older than the previous targets ({last} s)')
         return _Valid(q=joint_vector('q', inputs.q), qd=joint_vector('qd', inputs.qd),
                       tau=joint_vector('interaction_torque', inputs.interaction_torque), targets=targets,
-                      feedforward=ff, forces=forces, dt=check_dt(inputs.dt))
+                      feedforward=ff, forces=forces, dt=check_dt(inputs.dt), time=inputs.time,
+                      targets_time=inputs.targets_time)

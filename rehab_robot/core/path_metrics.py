@@ -71,15 +71,20 @@ def phase_along_circle(path, circle: Circle) -> np.ndarray:
     return angle - angle[0]
 
 
-def lap_index(path, circle: Circle) -> np.ndarray:
-    """Which lap (0, 1, …) each point belongs to: a lap is a full turn of 2π in either direction."""
-    return np.floor(np.abs(phase_along_circle(path, circle)) / (2 * math.pi)).astype(int)
+def lap_index(path, circle: Circle, *, tolerance: float = 0.0) -> np.ndarray:
+    """Which lap (0, 1, …) each point belongs to: a lap is a full turn of 2π in either direction,
+    less ``tolerance`` [rad]. A tracked wrist approaches the end of its last lap from behind and
+    never quite reaches it (the target stops there), so counting completed laps needs a tolerance."""
+    if not 0.0 <= tolerance < math.pi:
+        raise InvalidInput('lap tolerance [rad]', tolerance, 'must be within [0, π)')
+    return np.floor((np.abs(phase_along_circle(path, circle)) + tolerance) / (2 * math.pi)).astype(int)
 
 
-def path_error(path, circle: Circle) -> PathError:
-    """RMS and maximum distance [m] of the path from the circle, and the RMS of each completed lap."""
+def path_error(path, circle: Circle, *, lap_tolerance: float = 0.0) -> PathError:
+    """RMS and maximum distance [m] of the path from the circle, and the RMS of each completed lap
+    (a lap is complete within ``lap_tolerance`` [rad] of a full turn, :func:`lap_index`)."""
     dist = distance_to_circle(path, circle)
-    laps = lap_index(path, circle)
+    laps = lap_index(path, circle, tolerance=lap_tolerance)
     n_laps = int(laps[-1])
     per_lap = tuple(float(math.sqrt(np.mean(dist[laps == k] ** 2))) for k in range(n_laps) if np.any(laps == k))
     return PathError(rms=float(math.sqrt(np.mean(dist ** 2))), max=float(dist.max()),

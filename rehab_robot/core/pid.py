@@ -15,7 +15,8 @@ Per joint:  u = clip(K_p·e + I + D + u_ff, ±u_max),  e = r − y.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -33,6 +34,15 @@ def pole_placement_gains(inertia, bandwidth) -> tuple[np.ndarray, np.ndarray, np
     J = np.asarray(inertia, dtype=float)
     w = np.asarray(bandwidth, dtype=float)
     return 3.0 * J * w**2, J * w**3, 3.0 * J * w
+
+
+def faster(gains: 'PidGains', factor: float) -> 'PidGains':
+    """The gains with every joint's closed-loop bandwidth ω multiplied by ``factor`` [1]: the pole
+    placement's K_p ∝ ω², K_i ∝ ω³, K_d ∝ ω (``pole_placement_gains``); limits unchanged."""
+    if not (math.isfinite(factor) and factor > 0.0):
+        raise ConfigurationError('bandwidth factor', factor, 'must be finite and > 0')
+    return replace(gains, kp=tuple(k * factor ** 2 for k in gains.kp), ki=tuple(k * factor ** 3 for k in gains.ki),
+                   kd=tuple(k * factor for k in gains.kd))
 
 
 def _default_gain(index: int) -> tuple[float, ...]:
@@ -109,6 +119,18 @@ class JointPid:
         self._v_filtered = np.zeros(N_JOINTS)   # filtered velocity of the measurement
         self._y_prev: np.ndarray | None = None
 
+    def set_gains(self, gains: PidGains) -> None:
+        """Switch to ``gains`` keeping the state: the integrator is stored in torque units, so the
+        output changes only by the new proportional and derivative terms (small where the error is)."""
+        self.gains = gains
+        self._kp = np.asarray(gains.kp, dtype=float)
+        self._ki = np.asarray(gains.ki, dtype=float)
+        self._kd = np.asarray(gains.kd, dtype=float)
+        self._tf = gains.filter_time_constant()
+        self._u_max = np.asarray(gains.output_limit, dtype=float)
+        self._i_max = gains.integrator_bounds()
+        self.integral = np.clip(self.integral, -self._i_max, self._i_max)
+
     @property
     def initialised(self) -> bool:
         return self._y_prev is not None
@@ -133,18 +155,22 @@ class JointPid:
             wanted = u - self._kp * (r - y) + self._kd * v - ff
             self.integral = np.clip(wanted, -self._i_max, self._i_max)
 
-    def step(self, setpoint, measurement, dt: float, *, feedforward=None, velocity=None) -> PidOutput:
+    def step(self, setpoint, measurement, dt: float, *, feedforward=None, velocity=None,
+             setpoint_velocity=None) -> PidOutput:
         """One control period: torque [N | N·m] from setpoint and measurement [m | rad] after ``dt`` [s].
 
         ``velocity`` [m/s | rad/s] is the measured joint velocity (used instead of differencing
-        the measurement when given). Raises InvalidInput for dt ≤ 0, NaN or wrong sizes, without
-        changing the controller's state.
+        the measurement when given). ``setpoint_velocity`` [m/s | rad/s], when the setpoint moves
+        along a known trajectory, makes the derivative act on the velocity error, D = K_d·(ṙ − v_f):
+        derivative on measurement alone would drag a tracked motion by T_d·ṙ. Raises InvalidInput
+        for dt ≤ 0, NaN or wrong sizes, without changing the controller's state.
         """
         dt = check_dt(dt)
         r = joint_vector('setpoint', setpoint)
         y = joint_vector('measurement', measurement)
         ff = np.zeros(N_JOINTS) if feedforward is None else joint_vector('feedforward', feedforward)
         v_meas = None if velocity is None else joint_vector('velocity', velocity)
+        r_dot = None if setpoint_velocity is None else joint_vector('setpoint_velocity', setpoint_velocity)
         if self._y_prev is None:
             self.reset(y, velocity=v_meas)
         v = (y - self._y_prev) / dt if v_meas is None else v_meas
@@ -153,6 +179,8 @@ class JointPid:
 
         error = r - y
         fixed = self._kp * error - self._kd * self._v_filtered + ff
+        if r_dot is not None:
+            fixed = fixed + self._kd * r_dot
         candidate = self.integral + self._ki * error * dt
         demand = fixed + candidate
         # Conditional integration: freeze the integrator while saturated and the error pushes further out.

@@ -275,3 +275,60 @@ def test_passive_mode_reaches_a_target_on_the_exoskeleton_rigid_body_model():
         v = v + DT * model.forward_dynamics(q, v, out.torque)
         q = q + DT * v
     assert np.all(np.abs(q - targets) < 2e-3)
+
+
+# --- passive mode: trajectory through the stamped targets, computed-torque feed-forward -------------
+def _passive_tracking_error(*, stamped: bool, dynamics) -> float:
+    """Largest joint error [rad] tracking a 0.5 Hz cosine (starting at rest, after the mode switch's
+    transition) handed over as 100 Hz targets."""
+    from rehab_robot.core.computed_torque import DriveModel
+    none = (0.0,) * N
+    config = ControllerConfig(drives=DriveModel(armature=none, viscous=none, coulomb=none))
+    controller = Controller(config, gravity=pendulum_gravity, dynamics=dynamics)
+    q0 = pose()
+    plant = DoubleIntegrators(q0)
+    controller.request_mode(Mode.PASSIVE)
+    wave = lambda t: q0 + 0.1 * (1 - math.cos(2 * math.pi * 0.5 * max(t - 0.2, 0.0))) * (np.arange(N) > 0)  # noqa: E731
+    worst = 0.0
+    for k in range(1500):
+        t = k * DT
+        t_target = math.floor(t / 0.01 + 1e-9) * 0.01
+        extra = {'time': t, 'targets_time': t_target} if stamped else {}
+        out = controller.step(inputs(plant.q, qd=plant.v, targets=wave(t_target), **extra))
+        plant.advance(out.torque)
+        if t > 1.0:
+            worst = max(worst, float(np.abs(plant.q - wave(t))[1:].max()))
+    return worst
+
+
+def test_stamped_targets_with_feedforward_track_a_moving_target_far_better_than_the_staircase():
+    rigid = lambda q, v, a: INERTIA * a + pendulum_gravity(q)  # noqa: E731 - the test plant's dynamics
+    staircase = _passive_tracking_error(stamped=False, dynamics=None)
+    smooth = _passive_tracking_error(stamped=True, dynamics=rigid)
+    assert smooth < staircase / 5
+
+
+def test_passive_mode_runs_the_faster_gains_and_hold_the_base_ones():
+    from rehab_robot.core.pid import faster
+    config = ControllerConfig(passive_bandwidth_factor=2.0)
+    controller = Controller(config, gravity=pendulum_gravity)
+    q = pose()
+    controller.step(inputs(q, targets=q))
+    assert controller.pid.gains == config.pid
+    controller.request_mode(Mode.PASSIVE)
+    controller.step(inputs(q, targets=q))
+    assert controller.pid.gains == faster(config.pid, 2.0)
+    controller.request_mode(Mode.HOLD)
+    controller.step(inputs(q, targets=q))
+    assert controller.pid.gains == config.pid
+
+
+def test_targets_time_going_back_is_an_invalid_input():
+    controller = Controller(gravity=pendulum_gravity)
+    q = pose()
+    controller.request_mode(Mode.PASSIVE)
+    controller.step(inputs(q, targets=q, time=0.02, targets_time=0.02))
+    with pytest.raises(InvalidInput, match='targets_time'):
+        controller.step(inputs(q, targets=q, time=0.022, targets_time=0.01))
+    with pytest.raises(InvalidInput, match='time'):
+        controller.step(inputs(q, targets=q, time=math.nan, targets_time=0.02))

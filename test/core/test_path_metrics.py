@@ -53,3 +53,12 @@ def test_bad_paths_are_refused():
     bad[3, 1] = math.nan
     with pytest.raises(InvalidInput):
         path_error(bad, TARGET)
+
+
+def test_a_lap_ending_just_short_of_a_full_turn_counts_within_the_tolerance():
+    a = np.linspace(0, 2 * math.pi - math.radians(2), 500)
+    p = np.c_[0.12 * np.sin(a), np.zeros_like(a), 0.12 * np.cos(a)]
+    assert path_error(p, Circle(centre=(0.0, 0.0, 0.0)), lap_tolerance=0.0).laps == 0
+    assert path_error(p, Circle(centre=(0.0, 0.0, 0.0)), lap_tolerance=math.radians(5)).laps == 1
+    with pytest.raises(InvalidInput):
+        path_error(p, Circle(centre=(0.0, 0.0, 0.0)), lap_tolerance=math.nan)

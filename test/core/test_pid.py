@@ -175,3 +175,25 @@ def test_closed_loop_tracking_error_of_a_slow_sine_is_small_even_with_twice_the_
     amp = np.array([0.02] + [0.2] * 8)
     errors = _simulate(JointPid(), inertia, lambda t: amp * np.sin(2 * np.pi * 0.2 * t), 0.0, steps=5000)
     assert np.all(np.abs(errors[2500:]).max(axis=0) < 0.1 * amp)
+
+
+def test_faster_scales_the_pole_placement_with_the_bandwidth():
+    from rehab_robot.core.pid import faster
+    base = PidGains()
+    f = faster(base, 2.0)
+    np.testing.assert_allclose(f.kp, np.asarray(base.kp) * 4)
+    np.testing.assert_allclose(f.ki, np.asarray(base.ki) * 8)
+    np.testing.assert_allclose(f.kd, np.asarray(base.kd) * 2)
+    with pytest.raises(ConfigurationError):
+        faster(base, float('nan'))
+
+
+def test_set_gains_keeps_the_integrator_so_the_output_does_not_jump_at_zero_error():
+    from rehab_robot.core.pid import faster
+    pid = JointPid()
+    y = np.zeros(9)
+    for _ in range(50):
+        pid.step(np.full(9, 0.01), y, 0.002)
+    held = pid.step(y, y, 0.002).torque        # zero error: the output is the integrator alone
+    pid.set_gains(faster(PidGains(), 2.0))
+    np.testing.assert_allclose(pid.step(y, y, 0.002).torque, held, rtol=1e-9, atol=1e-9)
