@@ -96,6 +96,8 @@ class Supervisor:
         self.env = env
         self.log_dir = log_dir
         self.nodes: list[RunningNode] = []
+        #: name → seconds from SIGINT to exit (at most; stop_all), for nodes that exited within the timeout
+        self.exit_seconds: dict[str, float] = {}
         if log_dir is not None:
             log_dir.mkdir(parents=True, exist_ok=True)
 
@@ -131,19 +133,32 @@ class Supervisor:
                 continue
         return node.process.wait()
 
-    def stop_all(self, *, timeout: float = 2.0, order: list[str] | None = None) -> dict[str, int]:
-        """Stop every node (in ``order`` first when given, e.g. the recorder last); name → exit code."""
+    def stop_all(self, *, timeout: float = 2.0, order: list[str] | None = None,
+                 last: tuple[str, ...] = ()) -> dict[str, int]:
+        """Stop every node (in ``order`` first when given); name → exit code.
+
+        All nodes get SIGINT at once and ``timeout`` [s] to exit (then SIGTERM, SIGKILL); the nodes
+        named in ``last`` (e.g. the recorder) are signalled only once every other node has exited,
+        so they see everything the others published up to their very end."""
         names = [n.name for n in self.nodes]
-        ordered = sorted(self.nodes, key=lambda n: (order or names).index(n.name) if n.name in (order or names)
-                         else len(names))
-        for node in ordered:
+        rank = order or names
+        ordered = sorted(self.nodes, key=lambda n: rank.index(n.name) if n.name in rank else len(names))
+        codes = self._stop_group([n for n in ordered if n.name not in last], timeout)
+        codes.update(self._stop_group([n for n in ordered if n.name in last], timeout))
+        return {n.name: codes[n.name] for n in ordered}
+
+    def _stop_group(self, nodes: list[RunningNode], timeout: float) -> dict[str, int]:
+        for node in nodes:
             if node.poll() is None:
                 node.process.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + timeout
+        signalled = time.monotonic()
+        deadline = signalled + timeout
         codes = {}
-        for node in ordered:
+        for node in nodes:
             try:
                 node.process.wait(max(0.0, deadline - time.monotonic()))
+                # an upper bound: every node of the group got SIGINT at `signalled`
+                self.exit_seconds.setdefault(node.name, time.monotonic() - signalled)
             except subprocess.TimeoutExpired:
                 pass
             codes[node.name] = self.stop(node, timeout=0.5) if node.poll() is None else node.poll()

@@ -8,10 +8,12 @@ recorder last, so the bag holds the end), and summarises: laps, wrist path error
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,7 +66,7 @@ class SessionConfig:
     @property
     def task_seconds(self) -> float:
         """Graph time the whole session takes: calibration, start hold, laps, the stop ramp [s]."""
-        return self.calibration_seconds + 0.5 + self.laps * self.period + 2.0
+        return self.calibration_seconds + 0.5 + self.laps * self.period + 2.0 + SETTLE_SECONDS
 
 
 @dataclass
@@ -84,6 +86,11 @@ class SessionResult:
     graph_seconds: float = 0.0
     cpu_cores: dict[str, float] = field(default_factory=dict)
     reason: str = ''
+    path_samples: int = 0               # wrist samples in the path window
+    published: dict[str, dict[str, int]] = field(default_factory=dict)   # node → topic → messages
+    stop_received: list[float] = field(default_factory=list)   # time.monotonic() of each stop's arrival
+    stop_seconds: float = 0.0           # [s wall] from the first SIGINT to the last node's exit
+    exit_seconds: dict[str, float] = field(default_factory=dict)   # node → [s wall] SIGINT to exit (at most)
 
     def as_dict(self) -> dict:
         return {
@@ -93,11 +100,46 @@ class SessionResult:
             'bag': self.bag, 'died': self.died, 'exit_codes': self.exit_codes,
             'wall_seconds': round(self.wall_seconds, 2), 'graph_seconds': round(self.graph_seconds, 3),
             'reason': self.reason, 'cpu_cores': {k: round(v, 3) for k, v in self.cpu_cores.items()},
+            'path_samples': self.path_samples, 'stop_seconds': round(self.stop_seconds, 3),
         }
 
 
 def _round(x: float) -> float | None:
     return None if not math.isfinite(x) else round(x, 3)
+
+
+#: Graph time the session keeps running after the task is done [s]: the wrist settles on the end of
+#: its last lap (it trails the target), and the summary's path window ends here.
+SETTLE_SECONDS = 0.5
+#: A lap counts as completed within this angle of a full turn [rad] (path_metrics.lap_index): the
+#: tracked wrist approaches the end of its last lap from behind and never quite reaches it.
+LAP_TOLERANCE = math.radians(5.0)
+#: Lockstep: the controller's wall-clock /joint_states watchdog [s]. Sim time stands still while any
+#: node is slow (the plant waits for its inputs), so 50 ms of wall without a state is no danger there;
+#: a killed simulator is still caught by the watchdog, after this long.
+LOCKSTEP_JOINT_STATE_TIMEOUT = 1.0
+#: Lockstep: how long the controller waits for the inputs of t, and the simulator for the command
+#: answering t [s wall], before going on without them. A timeout that fires makes the run depend
+#: on the machine's load (the lead's defaults, 0.25 s and 0.5 s, fire on a loaded 2-core machine),
+#: so a session waits long: a slow node slows the session down instead of changing its result.
+LOCKSTEP_INPUT_TIMEOUT = 5.0
+LOCKSTEP_COMMAND_TIMEOUT = 10.0
+
+
+def start_stages(cfg: SessionConfig) -> tuple[tuple[str, ...], ...]:
+    """The order the nodes start in, in stages (each stage waits until the previous one is on the graph).
+
+    What defines the session's time must start last, so that every other node hears it from its
+    first message: in real time the simulator's clock starts with its first tick (so it starts after
+    every consumer is listening) and the task's clock with circle_trajectory's first tick (after the
+    simulator, so the task never runs before the rest window is over); in lockstep sim time stands at
+    0 until the controller's first command, so the controller comes last (by then every node has the
+    simulator's first messages and circle_trajectory waits on /clock 0)."""
+    rest = ('emg_preprocessor', 'force_sensor_driver', 'human_robot_ik')
+    recorder = ((RECORDER,),) if cfg.record_dir is not None else ()
+    if cfg.clock == 'lockstep':
+        return (*recorder, (*rest, 'circle_trajectory'), ('sim_hardware',), ('controller',))
+    return (*recorder, (*rest, 'controller'), ('sim_hardware',), ('circle_trajectory',))
 
 
 def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
@@ -106,15 +148,20 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
     common = {'use_sim_time': sim_time}
     patient = {'patient_file': cfg.patient_file} if cfg.patient_file else {}
     calib = {'calibration_seconds': cfg.calibration_seconds}
+    controller = {**common, **calib, 'mode': cfg.mode, 'emg_trigger': cfg.emg_trigger}
+    sim = {}
+    if sim_time:
+        controller.update(joint_state_timeout=LOCKSTEP_JOINT_STATE_TIMEOUT, lockstep_timeout=LOCKSTEP_INPUT_TIMEOUT)
+        sim['command_timeout'] = LOCKSTEP_COMMAND_TIMEOUT
     specs = [
         NodeSpec(executable='sim_hardware', params={
             'clock_mode': cfg.clock, 'seed': cfg.seed, 'intent': cfg.intent, 'strength': cfg.strength,
-            **patient, **calib}),
+            **patient, **calib, **sim}),
         NodeSpec(executable='emg_preprocessor', params={**common, **patient, **calib}),
-        NodeSpec(executable='force_sensor_driver', params={**common, **calib}),
+        NodeSpec(executable='force_sensor_driver', params={**common, **calib,
+                                                           'tare_settle': min(1.0, cfg.calibration_seconds / 2)}),
         NodeSpec(executable='human_robot_ik', params={**common, **patient}),
-        NodeSpec(executable='controller', params={**common, **calib, 'mode': cfg.mode,
-                                                  'emg_trigger': cfg.emg_trigger}),
+        NodeSpec(executable='controller', params=controller),
         NodeSpec(executable='circle_trajectory', params={**common, **patient, **calib, 'task': cfg.task,
                                                          'laps': cfg.laps, 'period': cfg.period}),
     ]
@@ -124,7 +171,12 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
 
 
 class SessionMonitor:
-    """The session's own rclpy node: what it watches to show progress and build the summary."""
+    """The session's own rclpy node: what it watches to show progress and build the summary.
+
+    Everything the summary counts is kept with its header stamp and selected by stamp, never by
+    arrival order, so a lockstep session gives the same summary on every run: the path window runs
+    from the first /task/target that moved to the last one that moved, plus SETTLE_SECONDS.
+    """
 
     def __init__(self, cfg: SessionConfig, circle: Circle | None):
         import rclpy
@@ -139,21 +191,33 @@ class SessionMonitor:
         self.executor.add_node(self.node)
         self.task_status = ''
         self.controller_level = None
-        self.stops: list[str] = []
+        self.stops: list[tuple[int, str]] = []          # (status stamp [ns], reason)
+        self.stop_received: list[float] = []            # time.monotonic() each stop arrived [s]
         self.trigger_on: dict[str, bool] = {}
-        self.activations = 0
-        self.wrist: list[np.ndarray] = []
-        self.first_graph_time: float | None = None
-        self.last_graph_time = 0.0   # [s] since the first /sim/human_pose
+        self.activations: list[int] = []                # stamps [ns] of trigger rising edges
+        self.wrist: list[tuple[int, np.ndarray]] = []   # (stamp [ns], true wrist [m])
+        self._last_target: np.ndarray | None = None
+        self.moving: tuple[int, int] | None = None      # first and last stamp [ns] the target moved
+        self.done_at: int | None = None                 # newest wrist stamp when 'done' came [ns]
+        self.first_graph_ns: int | None = None
+        self.last_graph_ns: int | None = None
         self._sub(graph.topic('/controller/status'), self._on_status)
         self._sub(graph.topic('/emg/trigger'), self._on_trigger)
         self._sub(graph.topic('/sim/human_pose'), self._on_pose)
+        self._sub(graph.topic('/task/target'), self._on_target)
         self._sub(graph.topic('/task/status'), self._on_task)
         self.recorder: dict[str, tuple[int, int]] | None = None
         self._sub(graph.topic('/recorder/status'), self._on_recorder)
 
     def _sub(self, spec, callback) -> None:
         self.node.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy())
+
+    @property
+    def last_graph_time(self) -> float:
+        """Graph time [s] since the first /sim/human_pose."""
+        if self.first_graph_ns is None:
+            return 0.0
+        return (self.last_graph_ns - self.first_graph_ns) / 1e9
 
     def _on_recorder(self, msg) -> None:
         try:
@@ -165,7 +229,9 @@ class SessionMonitor:
         try:
             self.task_status = convert.task_status_from_msg(msg).text()
         except convert.InvalidInput:
-            pass
+            return
+        if self.task_status == 'done' and self.done_at is None:
+            self.done_at = self.last_graph_ns if self.last_graph_ns is not None else 0
 
     def _on_status(self, msg) -> None:
         try:
@@ -174,8 +240,9 @@ class SessionMonitor:
             return
         stopped = status.level >= 2
         if stopped and self.controller_level != 2:
-            reason = status.values.get('stop_reason') or status.message
-            self.stops.append(reason)
+            self.stops.append((convert.stamp_to_ns(msg.header.stamp),
+                               status.values.get('stop_reason') or status.message))
+            self.stop_received.append(time.monotonic())
         self.controller_level = status.level
 
     def _on_trigger(self, msg) -> None:
@@ -183,26 +250,49 @@ class SessionMonitor:
             state = convert.trigger_from_msg(msg)
         except convert.InvalidInput:
             return
+        stamp = convert.stamp_to_ns(msg.header.stamp)
         for name, on in zip(state.movements, state.triggered):
             if on and not self.trigger_on.get(name, False):
-                self.activations += 1
+                self.activations.append(stamp)
             self.trigger_on[name] = bool(on)
+
+    def _on_target(self, msg) -> None:
+        try:
+            _, point = convert.point_from_msg(msg)
+        except convert.InvalidInput:
+            return
+        stamp = convert.stamp_to_ns(msg.header.stamp)
+        if self._last_target is not None and not np.array_equal(point, self._last_target):
+            self.moving = (stamp if self.moving is None else self.moving[0], stamp)
+        self._last_target = point
 
     def _on_pose(self, msg) -> None:
         try:
             pose = convert.arm_pose_from_msg(msg)
         except convert.InvalidInput:
             return
-        if self.first_graph_time is None:
-            self.first_graph_time = pose.stamp
-        self.last_graph_time = pose.stamp - self.first_graph_time
-        if self.task_status.startswith('running'):
-            self.wrist.append(np.asarray(pose.wrist, dtype=float))
+        stamp = convert.stamp_to_ns(msg.header.stamp)
+        if self.first_graph_ns is None:
+            self.first_graph_ns = stamp
+        self.last_graph_ns = stamp
+        self.wrist.append((stamp, np.asarray(pose.wrist, dtype=float)))
 
-    def connected(self, recording: bool) -> tuple[bool, str]:
+    def window(self) -> tuple[int, int] | None:
+        """Stamps [ns] of the path window: the task's motion plus SETTLE_SECONDS (None before it moved)."""
+        if self.moving is None:
+            return None
+        return self.moving[0], self.moving[1] + round(SETTLE_SECONDS * 1e9)
+
+    def settled(self) -> bool:
+        """The task is done and the graph has run SETTLE_SECONDS past its last motion."""
+        end = self.window()
+        return self.task_status == 'done' and end is not None and self.last_graph_ns is not None \
+            and self.last_graph_ns >= end[1]
+
+    def connected(self, recording: bool, nodes=(*NODES,)) -> tuple[bool, str]:
         """Every node is on the graph and every stream it needs has a publisher; else what is missing."""
         names = set(self.node.get_node_names())
-        missing = [n for n in (*NODES, *((RECORDER,) if recording else ())) if n not in names]
+        missing = [n for n in (*nodes, *((RECORDER,) if recording else ())) if n not in names]
         if missing:
             return False, f'waiting for nodes: {", ".join(missing)}'
         for topic in ('/joint_states', '/joint_commands', '/robot/joint_targets', '/human/arm_pose',
@@ -219,10 +309,17 @@ class SessionMonitor:
                 return False, f'waiting for the recorder to match {", ".join(unmatched)}'
         return True, 'connected'
 
+    def present(self, nodes) -> list[str]:
+        """Which of ``nodes`` are not on the graph yet."""
+        names = set(self.node.get_node_names())
+        return [n for n in nodes if n not in names]
+
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
+        while True:
             self.executor.spin_once(timeout_sec=max(0.0, min(0.05, end - time.monotonic())))
+            if time.monotonic() >= end:
+                return
 
     def close(self) -> None:
         import rclpy
@@ -245,7 +342,12 @@ def _say(cfg: SessionConfig, text: str, *, end: str = '\n') -> None:
         print(text, end=end, file=sys.stderr, flush=True)
 
 
-def run_session(cfg: SessionConfig) -> SessionResult:
+#: While the task runs, ``during(supervisor, monitor)`` is called every supervision period (tests
+#: use it to break the graph on purpose, e.g. SIGKILL a node).
+During = Callable[[Supervisor, 'SessionMonitor'], None]
+
+
+def run_session(cfg: SessionConfig, *, during: During | None = None) -> SessionResult:
     """Run one session end to end and return its summary (the caller prints it)."""
     started = time.monotonic()
     bag_path = None
@@ -259,16 +361,19 @@ def run_session(cfg: SessionConfig) -> SessionResult:
     monitor = None
     try:
         monitor = SessionMonitor(cfg, _circle_for(cfg))
-        specs = node_specs(cfg, bag_path)
-        for spec in sorted(specs, key=lambda sp: sp.node_name != RECORDER):  # the recorder first
-            sup.start(spec)
-        result.reason = _supervise(cfg, sup, monitor, result)
+        result.reason = _start(cfg, sup, monitor, node_specs(cfg, bag_path), result)
+        if not result.reason:
+            result.reason = _supervise(cfg, sup, monitor, result, during)
     except KeyboardInterrupt:
         result.reason = 'interrupted'
     finally:
         _measure_cpu(sup, result, time.monotonic() - started)
-        codes = sup.stop_all(order=[*NODES[::-1], RECORDER])
+        stop_started = time.monotonic()
+        codes = sup.stop_all(order=[*NODES[::-1], RECORDER], last=(RECORDER,))
+        result.stop_seconds = time.monotonic() - stop_started
         result.exit_codes = codes
+        result.exit_seconds = dict(sup.exit_seconds)
+        result.published = _published_counts(sup)
         if monitor is not None:
             _summarise(monitor, result)
             monitor.close()
@@ -276,18 +381,35 @@ def run_session(cfg: SessionConfig) -> SessionResult:
     return result
 
 
-def _supervise(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, result: SessionResult) -> str:
+def _start(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, specs: list[NodeSpec],
+           result: SessionResult) -> str:
+    """Start the nodes stage by stage (start_stages); '' once all are connected, else why not."""
+    by_name = {spec.node_name: spec for spec in specs}
     deadline = time.monotonic() + cfg.connect_timeout
-    why = ''
+    started: list[str] = []
+    for stage in start_stages(cfg):
+        for name in stage:
+            sup.start(by_name[name])
+        started += stage
+        while (missing := monitor.present(started)):
+            if (reason := _deaths(sup, result)):
+                return reason
+            if time.monotonic() > deadline:
+                return f'graph did not connect within {cfg.connect_timeout:g} s (waiting for {", ".join(missing)})'
+            monitor.spin(0.05)
     while True:
         if (reason := _deaths(sup, result)):
             return reason
         ok, why = monitor.connected(cfg.record_dir is not None)
         if ok:
-            break
+            return ''
         if time.monotonic() > deadline:
             return f'graph did not connect within {cfg.connect_timeout:g} s ({why})'
-        monitor.spin(0.1)
+        monitor.spin(0.05)
+
+
+def _supervise(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, result: SessionResult,
+               during: During | None) -> str:
     _say(cfg, f'[session] graph connected on ROS_DOMAIN_ID={cfg.domain_id}; calibrating at rest '
               f'({cfg.calibration_seconds:g} s)')
     timeout = cfg.timeout or (cfg.task_seconds * (4.0 if cfg.clock == 'lockstep' else 1.5) + 30.0)
@@ -295,18 +417,28 @@ def _supervise(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, res
     last_print = 0.0
     while True:
         if (reason := _deaths(sup, result)):
+            _await_stop(monitor)
             return reason
-        if monitor.task_status == 'done':
+        if monitor.settled():
             result.completed = True
             return 'task done'
         if time.monotonic() > deadline:
             return f'task did not finish within {timeout:.0f} s wall'
+        if during is not None and monitor.task_status.startswith('running'):
+            during(sup, monitor)
         now = time.monotonic()
         if now - last_print >= 1.0:
             last_print = now
             _say(cfg, f'[session] t={monitor.last_graph_time:6.1f} s  {monitor.task_status or "starting"}  '
-                      f'triggers={monitor.activations}  stops={len(monitor.stops)}')
-        monitor.spin(0.1)
+                      f'triggers={len(monitor.activations)}  stops={len(monitor.stops)}')
+        monitor.spin(0.05)
+
+
+def _await_stop(monitor: SessionMonitor, seconds: float = 1.0) -> None:
+    """After a node died: give the controller's protective stop time to reach the summary."""
+    end = time.monotonic() + seconds
+    while monitor.controller_level != 2 and time.monotonic() < end:
+        monitor.spin(0.02)
 
 
 def _measure_cpu(sup: Supervisor, result: SessionResult, wall: float) -> None:
@@ -320,6 +452,20 @@ def _measure_cpu(sup: Supervisor, result: SessionResult, wall: float) -> None:
     result.cpu_cores['total'] = sum(result.cpu_cores.values())
 
 
+def _published_counts(sup: Supervisor) -> dict[str, dict[str, int]]:
+    """Each node's publish counts, from the line runtime.run_node logs at close (needs log_dir)."""
+    from .nodes.runtime import PUBLISHED_PREFIX
+    counts = {}
+    for node in sup.nodes:
+        for line in node.log_tail(20000).splitlines():
+            if PUBLISHED_PREFIX in line:
+                try:
+                    counts[node.name] = json.loads(line.split(PUBLISHED_PREFIX, 1)[1])
+                except ValueError:
+                    pass
+    return counts
+
+
 def _deaths(sup: Supervisor, result: SessionResult) -> str:
     dead = sup.dead()
     if not dead:
@@ -331,13 +477,25 @@ def _deaths(sup: Supervisor, result: SessionResult) -> str:
 
 
 def _summarise(monitor: SessionMonitor, result: SessionResult) -> None:
+    """The summary from what the monitor kept, selected by stamp (the path window, SessionMonitor)."""
     monitor.spin(0.0)
-    result.trigger_activations = monitor.activations
-    result.protective_stops = list(monitor.stops)
+    window = monitor.window()
+    last = monitor.last_graph_ns
+    if window is not None:
+        lo, hi = window
+    else:
+        lo, hi = (monitor.first_graph_ns or 0), (last or 0)
+    if monitor.done_at is None or window is None:   # ended early: count up to where the graph got
+        hi = last or hi
+    result.trigger_activations = sum(1 for t in monitor.activations if t <= hi)
+    result.protective_stops = [reason for t, reason in monitor.stops if t <= hi or result.died]
     result.graph_seconds = monitor.last_graph_time
-    if monitor.circle is not None and len(monitor.wrist) >= 3:
-        err = path_error(np.array(monitor.wrist), monitor.circle)
+    result.stop_received = list(monitor.stop_received)
+    wrist = [w for t, w in monitor.wrist if lo <= t <= hi]
+    if monitor.circle is not None and len(wrist) >= 3:
+        err = path_error(np.array(wrist), monitor.circle, lap_tolerance=LAP_TOLERANCE)
         result.rms_mm, result.max_mm, result.laps = err.rms * 1e3, err.max * 1e3, err.laps
+        result.path_samples = len(wrist)
 
 
 def format_summary(result: SessionResult) -> str:

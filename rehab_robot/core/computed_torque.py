@@ -51,11 +51,13 @@ class ComputedTorque:
         self._viscous = np.asarray(d.viscous, dtype=float)
         self._coulomb = np.asarray(d.coulomb, dtype=float)
         self._inv_vs = 1.0 / np.asarray(d.coulomb_velocity, dtype=float)
+        self._zero = np.zeros(N_JOINTS)
 
-    def feedforward(self, q: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray,
-                    gravity: np.ndarray) -> np.ndarray:
-        """τ_ff − g [N·m | N] at the measured pose q [m | rad] for the desired velocity [m/s | rad/s]
-        and acceleration [m/s² | rad/s²], given g = g(q) [N·m | N] (the controller's gravity term)."""
-        rigid = np.asarray(self.inverse_dynamics(q, velocity, acceleration), dtype=float) - gravity
+    def feedforward(self, q: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
+        """τ_ff − g(q) [N·m | N] at the measured pose q [m | rad] for the desired velocity [m/s | rad/s]
+        and acceleration [m/s² | rad/s²]. The rigid part is ID(q, v, a) − ID(q, 0, 0), the same
+        computation twice, so at rest it is exactly zero (standing still, the torque does not flicker)."""
+        rigid = (np.asarray(self.inverse_dynamics(q, velocity, acceleration), dtype=float)
+                 - np.asarray(self.inverse_dynamics(q, self._zero, self._zero), dtype=float))
         return (rigid + self._armature * acceleration + self._viscous * velocity
                 + self._coulomb * np.tanh(velocity * self._inv_vs))

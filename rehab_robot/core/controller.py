@@ -221,7 +221,7 @@ class Controller:
             setpoint_velocity = desired.velocity
             if self.computed_torque is not None:
                 feedforward = feedforward + self.computed_torque.feedforward(valid.q, desired.velocity,
-                                                                             desired.acceleration, g)
+                                                                             desired.acceleration)
         pid = self.pid.step(setpoint, valid.q, valid.dt, feedforward=feedforward, velocity=valid.qd,
                             setpoint_velocity=setpoint_velocity)
         if self._trip(self.saturation.update(pid.demand, self._effort, valid.dt), valid.q):

@@ -325,7 +325,7 @@ class ControllerNode(RehabNode):
             self._reject(DESCRIPTION, InvalidInput('robot_description', msg.data[:40], str(exc).splitlines()[0]))
             return
         self.model, self._urdf = model, msg.data
-        self.controller = Controller(self.config, gravity=model.gravity_torque)
+        self.controller = Controller(self.config, gravity=model.gravity_torque, dynamics=model.inverse_dynamics)
         self.get_logger().info(f'model from /robot_description ({model.n} joints): gravity compensation on')
         self._update_status()
         if self.lockstep:
@@ -390,7 +390,21 @@ class ControllerNode(RehabNode):
                          triggers=trigger_age)
         return ControllerInputs(q=js.value.position, qd=js.value.velocity, dt=dt, ages=ages, robot_present=present,
                                 interaction_torque=np.zeros(N_JOINTS) if tau is None else tau.value,
-                                targets=None if targets is None else targets.value, triggers=triggers)
+                                targets=None if targets is None else targets.value, triggers=triggers,
+                                **self._trajectory_times(t, targets, now))
+
+    def _trajectory_times(self, t_ns: int, targets: Sample | None, now: float) -> dict:
+        """The core's ``time`` and ``targets_time`` [s] on the targets' clock (relative to the first
+        /joint_states, so the floats stay exact): lockstep — both stamps are sim time; real time —
+        the stamps come from two nodes' clocks, so "now" is the target's stamp plus the wall time
+        since it arrived."""
+        if targets is None:
+            return {}
+        origin = self._first_js_ns if self._first_js_ns is not None else targets.stamp_ns
+        targets_time = (targets.stamp_ns - origin) / NS
+        if self.lockstep:
+            return {'time': (t_ns - origin) / NS, 'targets_time': targets_time}
+        return {'time': targets_time + max(0.0, now - targets.received), 'targets_time': targets_time}
 
     def _pick(self, name: str, t_ns: int) -> Sample | None:
         stream = self.streams[name]

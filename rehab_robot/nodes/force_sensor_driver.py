@@ -19,8 +19,9 @@ saturation/overload status); per block, for its last sample (stamp t = t0 + (n�
   sensor saturated or overloaded); values: tare, tare_N, model, one per sensor
   (ok|overload|saturated), excluded (sensors left out of τ), dropped.
 
-Tare: the first ``calibration_seconds`` of data (the session's rest phase) set each sensor's zero;
-meanwhile the published forces and τ are 0. A window that does not look like rest (a sensor
+Tare: the first ``calibration_seconds`` of data (the session's rest phase) set each sensor's zero,
+leaving out their first ``tare_settle`` seconds (the arm settles in its straps and the robot takes
+up its weight when its brakes release: not rest yet); meanwhile the published forces and τ are 0. A window that does not look like rest (a sensor
 saturates or its force varies by more than ``rest_tolerance`` std) is refused and the next window
 is tried. Service ``~/tare`` (std_srvs/Trigger) tares again on the next window (the old tare applies
 until the new one succeeds).
@@ -42,7 +43,7 @@ from .. import graph
 from ..convert import (block_from_msg, joint_state_from_msg, joint_state_msg, ns_to_stamp, refill_effort_msg,
                        refill_wrench_msg, stamp_to_ns, status_msg, wrench_msg)
 from ..core.dh import JOINT_NAMES
-from ..core.errors import InvalidInput
+from ..core.errors import ConfigurationError, InvalidInput
 from ..core.exo_model import ExoModel
 from ..core.force_sensors import (CUFF_FRAMES, SENSOR_NAMES, Calibration, ForceSensorArray, NotAtRest, SensorSpec,
                                   SensorStatus, default_sensors, interaction_torque, sensor_statuses)
@@ -85,6 +86,9 @@ PARAMS = (
               description='[N] beyond this a sensor reports OVERLOAD'),
     ParamSpec(name='rail', default=10.0, lo=0.1, hi=999.0, read_only=True,
               description='[V] amplifier output limit ±; at the rail a sensor reports SATURATED'),
+    ParamSpec(name='tare_settle', default=0.0, lo=0.0, hi=599.0, read_only=True,
+              description='[s] left out at the start of the tare window (settling; a session passes '
+                          'half its calibration); < calibration_seconds'),
     ParamSpec(name='rest_tolerance', default=2.0, lo=0.01, hi=99.0, read_only=True,
               description='[N] largest force std in the tare window accepted as rest'),
     ParamSpec(name='max_joint_state_age', default=0.05, lo=0.001, hi=1.0,
@@ -144,6 +148,10 @@ class ForceSensorDriver(RehabNode):
         self._array = ForceSensorArray(self._specs, sample_rate=v['sample_rate'], cutoff=v['cutoff'],
                                        rest_tolerance=v['rest_tolerance'])
         self._rest = RestWindow(v['calibration_seconds'], v['sample_rate'], len(self._specs))
+        self._settle_samples = round(v['tare_settle'] * v['sample_rate'])
+        if not self._settle_samples < self._rest.n_needed:
+            raise ConfigurationError('tare_settle', v['tare_settle'],
+                                     f'must be shorter than calibration_seconds ({v["calibration_seconds"]:g} s)')
         self._stream = SampleStreamClock()
         self._taring = True
         self._tare_state = 'taring'
@@ -242,7 +250,7 @@ class ForceSensorDriver(RehabNode):
     def _tare(self) -> bool:
         """Tare on the full rest window; False (and a new window) when it was not rest."""
         try:
-            tare = self._array.tare(self._rest.data)
+            tare = self._array.tare(self._rest.data[self._settle_samples:])
         except NotAtRest as exc:
             self._tare_state = f'failed: {exc.sensor} {exc.quantity} {exc.value:.3g} > {exc.limit:.3g} (retrying)'
             self.get_logger().error(f'{exc} (retrying on the next window)')

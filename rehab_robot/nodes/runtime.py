@@ -15,6 +15,7 @@
 """
 from __future__ import annotations
 
+import json
 import math
 import signal
 import sys
@@ -35,6 +36,8 @@ from rclpy.signals import SignalHandlerOptions
 from ..core.errors import ConfigurationError, InvalidInput
 
 EXIT_OK = 0
+#: The log line a node writes at close with its publish counts: this prefix, then JSON {topic: count}.
+PUBLISHED_PREFIX = 'published messages: '
 EXIT_ERROR = 1
 EXIT_BAD_PARAMETER = 2
 #: Parameters rclpy itself declares or reads; never reported as unknown.
@@ -98,10 +101,27 @@ class RehabNode(Node):
     """An rclpy Node with validated parameters, throttled warnings and a ``close()`` hook."""
 
     def __init__(self, name: str, **kwargs):
+        self.published: dict[str, int] = {}   # topic → messages published (logged at close)
         super().__init__(name, **kwargs)
         self._specs: dict[str, ParamSpec] = {}
         self._throttle: dict[str, tuple[float, int]] = {}
         self.add_on_set_parameters_callback(self._validate_changes)
+
+    def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
+        """rclpy's publisher, counting what it publishes (``published``, one log line at close): the
+        number a recording is checked against, counted where the messages are made."""
+        publisher = super().create_publisher(msg_type, topic, qos_profile, **kwargs)
+        name = publisher.topic_name
+        self.published.setdefault(name, 0)
+        publish = publisher.publish
+        counts = self.published
+
+        def counted(msg) -> None:
+            publish(msg)
+            counts[name] += 1
+
+        publisher.publish = counted
+        return publisher
 
     def declare_params(self, specs: tuple[ParamSpec, ...] | list[ParamSpec]) -> dict[str, Value]:
         """Declare and validate ``specs``; returns their start values. ConfigurationError names a bad one.
@@ -288,6 +308,7 @@ def _close(node: RehabNode | None, code: int) -> int:
     try:
         if isinstance(node, RehabNode):
             node.close()
+            node.get_logger().info(PUBLISHED_PREFIX + json.dumps(node.published, sort_keys=True))
         node.destroy_node()
     except Exception:  # noqa: BLE001 - a failing close must still shut down, but not look clean
         print(f'error while closing the node:\n{traceback.format_exc()}', file=sys.stderr)

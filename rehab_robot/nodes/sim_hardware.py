@@ -159,7 +159,7 @@ class SimHardware(RehabNode):
         self._applied = ZERO                # torque of the tick's first step
         self._targets: deque = deque(maxlen=32)   # (stamp ns, elbow, wrist) from /human/arm_pose
         self._target_stamp: int | None = None     # stamp of the target the patient has now
-        self._stats = dict(ticks=0, rejected=0, no_command_ticks=0)
+        self._stats = dict(ticks=0, rejected=0, no_command_ticks=0, held_repeats=0)
         # realtime
         self._command: np.ndarray | None = None
         self._command_at = -np.inf          # time.monotonic() of its arrival
@@ -307,6 +307,7 @@ class SimHardware(RehabNode):
         if not self._started:   # hold at t = 0 until the graph answers; late joiners get the first messages
             for publisher, msg in self._first:
                 publisher.publish(msg)
+            self._stats['held_repeats'] += 1
             return
         if age <= self.s.command_timeout:
             return
@@ -363,7 +364,8 @@ class SimHardware(RehabNode):
             extra = f', {self._schedule.overruns} late timer calls, {self._schedule.skipped} ticks dropped'
         self.get_logger().info(f'stopped at t = {self._tick * self.s.tick_ns / 1e9:.3f} s: {st["ticks"]} ticks, '
                                f'{st["no_command_ticks"]} without a command (zero torque), '
-                               f'{st["rejected"]} commands rejected{extra}')
+                               f'{st["rejected"]} commands rejected{extra}; the first messages repeated '
+                               f'{st["held_repeats"]} times while waiting for the first command')
 
 
 def usage() -> str:

@@ -17,9 +17,9 @@ Q = home_q()
 Q[6] = -1.0
 
 
-def test_at_rest_the_feedforward_is_zero_beyond_gravity():
+def test_at_rest_the_feedforward_is_exactly_zero():
     ct = ComputedTorque(MODEL.inverse_dynamics)
-    np.testing.assert_allclose(ct.feedforward(Q, np.zeros(9), np.zeros(9), MODEL.gravity_torque(Q)), 0.0, atol=1e-9)
+    np.testing.assert_allclose(ct.feedforward(Q, np.zeros(9), np.zeros(9)), 0.0, atol=0.0)
 
 
 def test_acceleration_term_is_the_mass_matrix_plus_the_drives_armature():
@@ -27,7 +27,7 @@ def test_acceleration_term_is_the_mass_matrix_plus_the_drives_armature():
     ct = ComputedTorque(MODEL.inverse_dynamics, drives)
     a = np.linspace(-1.0, 1.0, 9)
     expected = MODEL.mass_matrix(Q) @ a + np.asarray(drives.armature) * a
-    np.testing.assert_allclose(ct.feedforward(Q, np.zeros(9), a, MODEL.gravity_torque(Q)), expected, atol=1e-9)
+    np.testing.assert_allclose(ct.feedforward(Q, np.zeros(9), a), expected, atol=1e-9)
 
 
 def test_velocity_term_holds_coriolis_and_the_drives_friction():
@@ -36,7 +36,7 @@ def test_velocity_term_holds_coriolis_and_the_drives_friction():
     v = np.full(9, 0.5)
     rigid = MODEL.inverse_dynamics(Q, v, np.zeros(9)) - MODEL.gravity_torque(Q)
     friction = np.asarray(drives.viscous) * v + np.asarray(drives.coulomb) * np.tanh(v / 0.02)
-    np.testing.assert_allclose(ct.feedforward(Q, v, np.zeros(9), MODEL.gravity_torque(Q)), rigid + friction,
+    np.testing.assert_allclose(ct.feedforward(Q, v, np.zeros(9)), rigid + friction,
                                atol=1e-9)
 
 
