@@ -23,6 +23,9 @@ class NodeSpec:
     params: dict[str, object] = field(default_factory=dict)
     params_files: tuple[str, ...] = ()
     extra_args: tuple[str, ...] = ()
+    #: scheduling priority change for the process (os.nice; < 0 = more CPU when the machine is busy,
+    #: allowed to root or with CAP_SYS_NICE; silently kept at 0 where not allowed)
+    nice: int = 0
 
     @property
     def node_name(self) -> str:
@@ -59,6 +62,15 @@ def ros_environment(domain_id: int, *, base: dict[str, str] | None = None) -> di
     env.setdefault('PYTHONUNBUFFERED', '1')
     env.setdefault('RCUTILS_LOGGING_BUFFERED_STREAM', '0')
     return env
+
+
+def _niceness(increment: int):
+    def apply() -> None:
+        try:
+            os.nice(increment)
+        except OSError:   # not permitted: run at normal priority
+            pass
+    return apply
 
 
 @dataclass
@@ -106,7 +118,8 @@ class Supervisor:
         out = subprocess.DEVNULL if log_path is None else open(log_path, 'wb')  # noqa: SIM115
         try:
             proc = subprocess.Popen(spec.command(), env=self.env, stdout=out, stderr=subprocess.STDOUT,
-                                    stdin=subprocess.DEVNULL, start_new_session=True)
+                                    stdin=subprocess.DEVNULL, start_new_session=True,
+                                    preexec_fn=_niceness(spec.nice) if spec.nice else None)
         finally:
             if log_path is not None:
                 out.close()

@@ -14,7 +14,7 @@ import os
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -123,6 +123,12 @@ LOCKSTEP_JOINT_STATE_TIMEOUT = 1.0
 #: on the machine's load (the lead's defaults, 0.25 s and 0.5 s, fire on a loaded 2-core machine),
 #: so a session waits long: a slow node slows the session down instead of changing its result.
 LOCKSTEP_INPUT_TIMEOUT = 5.0
+#: Real time: the control loop's processes (plant, force driver, controller) get this nice value
+#: (more CPU than the rest when the machine is busy, as a launch file would give them real-time
+#: priority): a starved simulator or controller for > 50 ms is a protective stop, and starting a
+#: Python node (imports) or another user's job can starve them that long on 2 cores.
+REALTIME_NICE = -10
+REALTIME_LOOP = ('sim_hardware', 'force_sensor_driver', 'controller')
 LOCKSTEP_COMMAND_TIMEOUT = 10.0
 
 
@@ -167,6 +173,8 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
     ]
     if bag_path is not None:
         specs.append(NodeSpec(executable=RECORDER, params={**common, 'bag_path': str(bag_path)}))
+    if not sim_time:
+        specs = [replace(s, nice=REALTIME_NICE) if s.node_name in REALTIME_LOOP else s for s in specs]
     return specs
 
 

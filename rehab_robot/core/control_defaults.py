@@ -30,12 +30,13 @@ JOINT_INERTIA = (15.0, 3.0, 1.5, 0.8, 0.6, 0.1, 0.12, 0.02, 0.02)
 #: arm and wrist. Rehabilitation needs compliance more than precision (paper §IV.A): low gains keep
 #: the robot soft against the patient and well below the 500 Hz loop's limit.
 JOINT_BANDWIDTH = (2 * math.pi * 1.5,) * 4 + (2 * math.pi * 2.0,) * 5
-#: Passive mode is position control (the robot carries a patient who cannot move): its bandwidth is
-#: PASSIVE_BANDWIDTH_FACTOR × JOINT_BANDWIDTH (3 Hz carriage, 4 Hz arm and wrist). Measured on the
-#: closed loop (plant + straps + following patient, 500 Hz, the plant's 1 ms command delay, circle of
-#: 8 s): with the computed-torque feed-forward the robot's own wrist error is 0.5 mm RMS here against
-#: 1.5 mm at factor 1 and 0.43 mm at factor 3 (which starts to ring on the humeral rotation joint).
-PASSIVE_BANDWIDTH_FACTOR = 2.0
+#: Passive mode's PID bandwidth per joint as a multiple of JOINT_BANDWIDTH (pid.faster). Measured on
+#: the closed loop (plant + straps + following patient, 8 s circle, lockstep, with the computed-torque
+#: feed-forward): factor 2 on joints 1-5 and 7 brings the robot's own wrist error from 1.5 to 0.5 mm
+#: RMS, but the true wrist's path error only from 3.10 to 3.17 mm (the straps' give dominates), and in
+#: real time (1-3 ms command delay) the faster loop rings on the light joints 6-7 into joint-speed
+#: stops. So the default stays 1: the feed-forward does the tracking, the gains stay soft.
+PASSIVE_BANDWIDTH_FACTOR = (1.0,) * 9
 
 # --- feed-forward (passive mode, computed_torque.py) ------------------------------------------
 #: The drives' nominal data (datasheet values: reflected rotor inertia [kg·m² | kg], viscous

@@ -64,15 +64,16 @@ class ControllerConfig:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     hold: HoldConfig = field(default_factory=HoldConfig)
     joint_range: JointRange = field(default_factory=JointRange)
-    #: passive mode's PID bandwidth as a multiple of ``pid``'s (control_defaults.PASSIVE_BANDWIDTH_FACTOR)
-    passive_bandwidth_factor: float = defaults.PASSIVE_BANDWIDTH_FACTOR
+    #: passive mode's PID bandwidth per joint as a multiple of ``pid``'s (control_defaults.PASSIVE_BANDWIDTH_FACTOR)
+    passive_bandwidth_factor: tuple[float, ...] | float = defaults.PASSIVE_BANDWIDTH_FACTOR
     trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
     drives: DriveModel = field(default_factory=DriveModel)
 
     def __post_init__(self) -> None:
-        if not 0.25 <= self.passive_bandwidth_factor <= 4.0:
+        f = np.broadcast_to(np.asarray(self.passive_bandwidth_factor, dtype=float), (N_JOINTS,))
+        if not np.all((0.25 <= f) & (f <= 4.0)):
             raise ConfigurationError('passive_bandwidth_factor', self.passive_bandwidth_factor,
-                                     'must be within [0.25, 4]')
+                                     'must be within [0.25, 4] (one number or one per joint)')
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -15,7 +15,6 @@ Per joint:  u = clip(K_p·e + I + D + u_ff, ±u_max),  e = r − y.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -36,13 +35,15 @@ def pole_placement_gains(inertia, bandwidth) -> tuple[np.ndarray, np.ndarray, np
     return 3.0 * J * w**2, J * w**3, 3.0 * J * w
 
 
-def faster(gains: 'PidGains', factor: float) -> 'PidGains':
-    """The gains with every joint's closed-loop bandwidth ω multiplied by ``factor`` [1]: the pole
-    placement's K_p ∝ ω², K_i ∝ ω³, K_d ∝ ω (``pole_placement_gains``); limits unchanged."""
-    if not (math.isfinite(factor) and factor > 0.0):
-        raise ConfigurationError('bandwidth factor', factor, 'must be finite and > 0')
-    return replace(gains, kp=tuple(k * factor ** 2 for k in gains.kp), ki=tuple(k * factor ** 3 for k in gains.ki),
-                   kd=tuple(k * factor for k in gains.kd))
+def faster(gains: 'PidGains', factor) -> 'PidGains':
+    """The gains with each joint's closed-loop bandwidth ω multiplied by ``factor`` [1] (one number,
+    or one per joint): the pole placement's K_p ∝ ω², K_i ∝ ω³, K_d ∝ ω (``pole_placement_gains``);
+    limits unchanged."""
+    f = np.broadcast_to(np.asarray(factor, dtype=float), (N_JOINTS,))
+    if not (np.all(np.isfinite(f)) and np.all(f > 0.0)):
+        raise ConfigurationError('bandwidth factor', factor, 'must be finite and > 0 (one number or one per joint)')
+    scale = lambda values, p: tuple(float(k * x ** p) for k, x in zip(values, f))  # noqa: E731
+    return replace(gains, kp=scale(gains.kp, 2), ki=scale(gains.ki, 3), kd=scale(gains.kd, 1))
 
 
 def _default_gain(index: int) -> tuple[float, ...]:
