@@ -38,11 +38,12 @@ class NodeSpec:
         for path in self.params_files:
             cmd += ['--params-file', str(path)]
         for key, value in self.params.items():
-            cmd += ['-p', f'{key}:={_param_text(value)}']
+            cmd += ['-p', f'{key}:={param_text(value)}']
         return cmd
 
 
-def _param_text(value: object) -> str:
+def param_text(value: object) -> str:
+    """A parameter value as `-p name:=VALUE` text (YAML, as rcl parses it)."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, (int, float)):

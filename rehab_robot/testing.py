@@ -23,6 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .launch import param_text
+
 #: Domain ids valid on Linux without port clashes with the ephemeral range (ROS 2 docs).
 DOMAIN_IDS = tuple(range(1, 102)) + tuple(range(215, 233))
 LOCK_DIR = Path(tempfile.gettempdir()) / 'rehab_robot_domains'
@@ -151,7 +153,7 @@ class TestGraph:
         target = [module] if module.endswith('.py') else ['-m', module]
         argv = [sys.executable, *target, *args, '--ros-args']
         for key, value in (params or {}).items():
-            argv += ['-p', f'{key}:={_param_text(value)}']
+            argv += ['-p', f'{key}:={param_text(value)}']
         argv += list(ros_args)
         name = name or Path(module).stem.rsplit('.', 1)[-1]
         n = len(self.processes)
@@ -208,11 +210,3 @@ class TestGraph:
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
         self.lock.release()
-
-
-def _param_text(value) -> str:
-    if isinstance(value, bool):
-        return 'true' if value else 'false'
-    if isinstance(value, (list, tuple)):
-        return '[' + ', '.join(_param_text(v) for v in value) + ']'
-    return str(value)
