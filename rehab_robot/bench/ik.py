@@ -74,13 +74,32 @@ class _Dls:
         return q[self.iq], max_iter
 
 
-def _time_dls(exo, geometry, S, E, W, q_closed, step: int):
+def _pivot_targets(geometry, S, E, W) -> np.ndarray:
+    """O4, O6, O7 of eqs. 2-3 for each pose (N×3×3) [m]."""
     def _unit(v):
         return v / np.linalg.norm(v, axis=1, keepdims=True)
     u, f = _unit(E - S), _unit(W - E)
     n = _unit(np.cross(W - E, S - E))
     O6 = E + geometry.l_hr * n
-    targets = np.stack([O6 - geometry.d6 * u, O6, O6 + geometry.a7 * f], axis=1)
+    return np.stack([O6 - geometry.d6 * u, O6, O6 + geometry.a7 * f], axis=1)
+
+
+def _time_dls_cold(exo, geometry, S, E, W, q_closed, step: int):
+    """DLS from one fixed start (the task's first pose) to poses all round the circle: a solve without a
+    previous solution, the situation of the closed form's single solve without tracking."""
+    targets = _pivot_targets(geometry, S, E, W)
+    dls = _Dls(exo)
+    times, iters = [], []
+    for i in range(step, len(S), step):
+        start = time.perf_counter()
+        _, it = dls.solve(q_closed[0], targets[i])
+        times.append(time.perf_counter() - start)
+        iters.append(it)
+    return statistics.median(times), float(np.mean(iters)), max(iters), len(times)
+
+
+def _time_dls(exo, geometry, S, E, W, q_closed, step: int):
+    targets = _pivot_targets(geometry, S, E, W)
     dls = _Dls(exo)
     times, iters, diffs = [], [], []
     for i in range(step, len(S), step):
@@ -103,8 +122,10 @@ def run(quick: bool) -> dict:
     q_closed = solver.solve_batch(S, E, W).q
     single = _time_single(solver, S, E, W, repeats=3 if quick else 15)
     batch = _time_batch(solver, S, E, W, n=10_000, repeats=3 if quick else 15)
-    dls, it_mean, it_max, diff, n_dls = _time_dls(ExoModel.from_geometry(geometry), geometry, S, E, W,
-                                                  q_closed, step=20 if quick else 2)
+    exo = ExoModel.from_geometry(geometry)
+    dls, it_mean, it_max, diff, n_dls = _time_dls(exo, geometry, S, E, W, q_closed, step=20 if quick else 2)
+    cold, cold_it_mean, cold_it_max, n_cold = _time_dls_cold(exo, geometry, S, E, W, q_closed,
+                                                             step=50 if quick else 10)
     return {
         'benchmark': 'ik',
         'poses': len(S),
@@ -121,5 +142,12 @@ def run(quick: bool) -> dict:
         'pinocchio_dls_iterations_max': it_max,
         'pinocchio_dls_vs_closed_form_max_rad': diff,
         'ratio_dls_over_single': round(dls / single, 1),
+        'pinocchio_dls_cold_us': round(cold * 1e6, 2),
+        'pinocchio_dls_cold_start': "the task's first pose, to poses all round the circle (no previous solution)",
+        'pinocchio_dls_cold_poses': n_cold,
+        'pinocchio_dls_cold_iterations_mean': round(cold_it_mean, 2),
+        'pinocchio_dls_cold_iterations_max': cold_it_max,
+        'ratio_dls_cold_over_single': round(cold / single, 1),
+        'ratio_dls_over_batch_pose': round(dls / batch, 1),
         'ratio_single_over_batch': round(single / batch, 1),
     }
