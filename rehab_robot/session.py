@@ -115,9 +115,10 @@ SETTLE_SECONDS = 0.5
 #: tracked wrist approaches the end of its last lap from behind and never quite reaches it.
 LAP_TOLERANCE = math.radians(5.0)
 #: Lockstep: the controller's wall-clock /joint_states watchdog [s]. Sim time stands still while any
-#: node is slow (the plant waits for its inputs), so 50 ms of wall without a state is no danger there;
-#: a killed simulator is still caught by the watchdog, after this long.
-LOCKSTEP_JOINT_STATE_TIMEOUT = 1.0
+#: node is slow (the plant waits for its inputs), so 50 ms of wall without a state is no danger there
+#: (lockstep is simulation only); a killed simulator is caught at once by its publisher count, and by
+#: this watchdog after this long. 1 s fired on a loaded 2-core machine (a CI run saw a stale stop).
+LOCKSTEP_JOINT_STATE_TIMEOUT = 5.0
 #: Lockstep: how long the controller waits for the inputs of t, and the simulator for the command
 #: answering t [s wall], before going on without them. A timeout that fires makes the run depend
 #: on the machine's load (the lead's defaults, 0.25 s and 0.5 s, fire on a loaded 2-core machine),

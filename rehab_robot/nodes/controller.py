@@ -89,7 +89,7 @@ PARAMS = (
               description='active mode gated by /emg/trigger (eq. 23); false: every movement counts as triggered'),
     ParamSpec(name='calibration_seconds', default=2.0, lo=0.0, hi=60.0, read_only=True,
               description='[s of graph time] hold from the first /joint_states before switching to mode'),
-    ParamSpec(name='joint_state_timeout', default=0.05, lo=0.005, hi=1.0, read_only=True,
+    ParamSpec(name='joint_state_timeout', default=0.05, lo=0.005, hi=10.0, read_only=True,
               description='[s wall] /joint_states older than this → protective stop (watchdog)'),
     ParamSpec(name='interaction_timeout', default=0.05, lo=0.005, hi=1.0, read_only=True,
               description='[s] /force/interaction_torque older than this → protective stop'),
