@@ -116,10 +116,21 @@ class Probe:
         self.g.wait_for(counted, 10, f'the controller receiving {spec.name}')
 
     def reject(self, counter: str, spec, msg) -> None:
-        """Publish one bad message and wait until the controller has counted it (depth-1 topics drop bursts)."""
+        """Publish one bad message and wait until the controller has counted it. On a depth-1 topic
+        (/robot/joint_targets) another publisher's message can overwrite it in the controller's queue
+        before it is taken, so it is sent again if not counted within a second (a delivery takes ms)."""
         before = self.counter(counter)
         self.publish(spec, msg)
-        self.wait_status(lambda s: int(s.values[f'rejected_{counter}']) > before, 10, f'{counter} rejection counted')
+        sent = [time.monotonic()]
+
+        def counted(s) -> bool:
+            if int(s.values[f'rejected_{counter}']) > before:
+                return True
+            if time.monotonic() - sent[0] > 1.0:
+                self.publish(spec, msg)
+                sent[0] = time.monotonic()
+            return False
+        self.wait_status(counted, 10, f'{counter} rejection counted')
 
     def command(self, text: str) -> None:
         self.publish(graph.CONTROLLER_COMMAND, graph.CONTROLLER_COMMAND.msg_class()(data=text))
