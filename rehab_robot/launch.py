@@ -89,17 +89,22 @@ class RunningNode:
         return self.process.poll()
 
     def cpu_seconds(self) -> float | None:
-        """CPU time [s] (user + system) the process has used so far; None once it has ended (Linux /proc)."""
-        try:
-            fields = Path(f'/proc/{self.process.pid}/stat').read_text().rsplit(')', 1)[1].split()
-        except (OSError, IndexError):
-            return None
-        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+        """CPU time [s] (user + system) the process has used so far; None once it has ended."""
+        return process_cpu_seconds(self.process.pid)
 
     def log_tail(self, chars: int = 2000) -> str:
         if self.log_path is None or not self.log_path.exists():
             return ''
         return self.log_path.read_text(errors='replace')[-chars:]
+
+
+def process_cpu_seconds(pid: int) -> float | None:
+    """CPU time [s] (user + system) process ``pid`` has used so far; None if it is gone (Linux /proc)."""
+    try:
+        fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 class Supervisor:

@@ -15,6 +15,9 @@ import subprocess
 import sys
 import time
 
+from ..launch import process_cpu_seconds
+from ._private_domain import private_domain
+
 RATE_HZ = 500.0
 KINDS = ('single', 'events', 'events_raw')
 
@@ -45,11 +48,6 @@ def _subscriber_main(kind: str) -> int:
     return run_node(Subscriber, ['bench'], executor='single' if kind == 'single' else 'events')
 
 
-def _cpu_s(pid: int) -> float:
-    fields = open(f'/proc/{pid}/stat').read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-
-
 def _measure(kind: str, seconds: float, node, pub, env) -> dict:
     import numpy as np
 
@@ -72,9 +70,9 @@ def _measure(kind: str, seconds: float, node, pub, env) -> dict:
                 time.sleep(max(0.0, t0 + n * period - time.monotonic()))
             return n
         publish_for(1.0)                                     # warm up: discovery, allocations
-        cpu0, wall0 = _cpu_s(proc.pid), time.monotonic()
+        cpu0, wall0 = process_cpu_seconds(proc.pid), time.monotonic()
         sent = publish_for(seconds)
-        cpu1, wall1 = _cpu_s(proc.pid), time.monotonic()
+        cpu1, wall1 = process_cpu_seconds(proc.pid), time.monotonic()
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=5)
         received = int(out.split()[-1]) if out.strip() else -1
@@ -86,24 +84,19 @@ def _measure(kind: str, seconds: float, node, pub, env) -> dict:
 
 
 def run(quick: bool = False) -> dict:
+    with private_domain() as (context, env):
+        return _run_on(context, env, quick)
+
+
+def _run_on(context, env, quick: bool) -> dict:
     import rclpy
 
     from .. import graph
-    from ..testing import DomainLock
-    lock = DomainLock()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=lock.domain_id)
-    try:
-        node = rclpy.create_node('bench_publisher', context=context)
-        pub = node.create_publisher(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name,
-                                    graph.JOINT_STATES.qos.to_rclpy())
-        seconds = 2.0 if quick else 5.0
-        results = {kind: _measure(kind, seconds, node, pub, env) for kind in KINDS}
-    finally:
-        rclpy.try_shutdown(context=context)
-        lock.release()
+    node = rclpy.create_node('bench_publisher', context=context)
+    pub = node.create_publisher(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name,
+                                graph.JOINT_STATES.qos.to_rclpy())
+    seconds = 2.0 if quick else 5.0
+    results = {kind: _measure(kind, seconds, node, pub, env) for kind in KINDS}
     single = results['single']['cpu_percent']
     return {'benchmark': 'executors', 'rate_hz': RATE_HZ, 'window_s': seconds, 'subscribers': results,
             'events_over_single': round(results['events']['cpu_percent'] / single, 2) if single else None,

@@ -18,6 +18,9 @@ import sys
 import tempfile
 import time
 
+from ..launch import process_cpu_seconds
+from ._private_domain import private_domain
+
 RATE_HZ = 500.0
 VARIANTS = (('events', 1), ('single', 1), ('events', 5))
 
@@ -27,11 +30,6 @@ def _node_main(executor: str, decimation: str) -> int:
     from ..nodes.runtime import run_node
     return run_node(ForceSensorDriver, ['force_sensor_driver', '--ros-args', '-p', 'calibration_seconds:=0.2',
                                         '-p', f'wrench_decimation:={decimation}'], executor=executor)
-
-
-def _cpu_s(pid: int) -> float:
-    fields = open(f'/proc/{pid}/stat').read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 class _Hardware:
@@ -95,9 +93,9 @@ def _measure(executor: str, decimation: int, seconds: float, hardware: _Hardware
             hardware.executor.spin_once(timeout_sec=0.01)
         hardware.run_for(1.0)                          # discovery, tare (0.2 s), allocations
         before = dict(hardware.received)
-        cpu0, wall0 = _cpu_s(proc.pid), time.monotonic()
+        cpu0, wall0 = process_cpu_seconds(proc.pid), time.monotonic()
         sent = hardware.run_for(seconds)
-        cpu1, wall1 = _cpu_s(proc.pid), time.monotonic()
+        cpu1, wall1 = process_cpu_seconds(proc.pid), time.monotonic()
         got = {k: v - before[k] for k, v in hardware.received.items()}
         proc.send_signal(signal.SIGINT)
         code = proc.wait(5)
@@ -116,21 +114,10 @@ def _measure(executor: str, decimation: int, seconds: float, hardware: _Hardware
 
 
 def run(quick: bool = False) -> dict:
-    import rclpy
-
-    from ..testing import DomainLock
-    lock = DomainLock()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=lock.domain_id)
-    seconds = 2.0 if quick else 5.0
-    try:
+    with private_domain() as (context, env):
+        seconds = 2.0 if quick else 5.0
         hardware = _Hardware(context)
         results = [_measure(e, d, seconds, hardware, env) for e, d in VARIANTS]
-    finally:
-        rclpy.try_shutdown(context=context)
-        lock.release()
     base = results[0]['cpu_percent']
     return {'benchmark': 'force_driver', 'rate_hz': RATE_HZ, 'window_s': seconds, 'variants': results,
             'single_over_events': round(results[1]['cpu_percent'] / base, 2) if base else None,

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ._private_domain import private_domain
+
 
 def _sample_messages() -> dict[str, bytes]:
     """One realistic serialized message per rate-driven contract topic."""
@@ -125,18 +127,8 @@ def _sigkill_loss(node, env, workdir: Path, index: int, seconds: float) -> float
 def _on_private_domain(fn, *args):
     """fn(node, env, *args) with a test-side node on a freshly locked ROS domain of its own."""
     import rclpy
-
-    from ..testing import DomainLock
-    lock = DomainLock()
-    env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=lock.domain_id)
-    try:
+    with private_domain() as (context, env):
         return fn(rclpy.create_node('bench_recorder_publisher', context=context), env, *args)
-    finally:
-        rclpy.try_shutdown(context=context)
-        lock.release()
 
 
 def run(quick: bool = False) -> dict:
