@@ -1,12 +1,12 @@
 """The README stays true: quick start, every node, topic, parameter file, command and benchmark."""
-import pkgutil
 import re
 from pathlib import Path
 
 import pytest
 
-from rehab_robot import bench, graph
+from rehab_robot import graph
 from rehab_robot.cli import COMMANDS
+from rehab_robot.commands.bench import BENCHES
 from rehab_robot_entry_points import CONSOLE_SCRIPTS
 
 REPO = Path(__file__).resolve().parent.parent
@@ -35,7 +35,7 @@ def test_every_command_is_documented(name):
     assert f'rehab-robot {name}' in README
 
 
-@pytest.mark.parametrize('name', sorted(m.name for m in pkgutil.iter_modules(bench.__path__)))
+@pytest.mark.parametrize('name', BENCHES)
 def test_every_benchmark_is_documented(name):
     assert re.search(rf'bench [^`]*\b{name}\b', README), f'benchmark {name} not in the README'
 
