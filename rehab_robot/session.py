@@ -22,7 +22,7 @@ import numpy as np
 from . import convert, graph
 from .config import load_patient
 from .core.circle_task import CircleTask
-from .core.path_metrics import Circle, path_error
+from .core.path_metrics import TRACKED_LAP_TOLERANCE, Circle, path_error
 from .launch import NodeSpec, Supervisor, ros_environment
 
 NODES = ('sim_hardware', 'emg_preprocessor', 'force_sensor_driver', 'human_robot_ik', 'controller',
@@ -111,9 +111,6 @@ def _round(x: float) -> float | None:
 #: Graph time the session keeps running after the task is done [s]: the wrist settles on the end of
 #: its last lap (it trails the target), and the summary's path window ends here.
 SETTLE_SECONDS = 0.5
-#: A lap counts as completed within this angle of a full turn [rad] (path_metrics.lap_index): the
-#: tracked wrist approaches the end of its last lap from behind and never quite reaches it.
-LAP_TOLERANCE = math.radians(5.0)
 #: Lockstep: the controller's wall-clock /joint_states watchdog [s]. Sim time stands still while any
 #: node is slow (the plant waits for its inputs), so 50 ms of wall without a state is no danger there
 #: (lockstep is simulation only); a killed simulator is caught at once by its publisher count, and by
@@ -502,7 +499,7 @@ def _summarise(monitor: SessionMonitor, result: SessionResult) -> None:
     result.stop_received = list(monitor.stop_received)
     wrist = [w for t, w in monitor.wrist if lo <= t <= hi]
     if monitor.circle is not None and len(wrist) >= 3:
-        err = path_error(np.array(wrist), monitor.circle, lap_tolerance=LAP_TOLERANCE)
+        err = path_error(np.array(wrist), monitor.circle, lap_tolerance=TRACKED_LAP_TOLERANCE)
         result.rms_mm, result.max_mm, result.laps = err.rms * 1e3, err.max * 1e3, err.laps
         result.path_samples = len(wrist)
 

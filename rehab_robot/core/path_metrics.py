@@ -71,6 +71,11 @@ def phase_along_circle(path, circle: Circle) -> np.ndarray:
     return angle - angle[0]
 
 
+#: How short of a full turn [rad] a tracked wrist's lap may end and still count as done: the wrist
+#: approaches the end of its last lap from behind and never quite reaches it (the target stops there).
+TRACKED_LAP_TOLERANCE = math.radians(5.0)
+
+
 def lap_index(path, circle: Circle, *, tolerance: float = 0.0) -> np.ndarray:
     """Which lap (0, 1, …) each point belongs to: a lap is a full turn of 2π in either direction,
     less ``tolerance`` [rad]. A tracked wrist approaches the end of its last lap from behind and

@@ -16,7 +16,8 @@ from ..core.arm_rom import ANGLE_NAMES, angle_range, arm_angle_series
 from ..core.circle_task import CircleTask
 from ..core.errors import InvalidInput, RehabRobotError
 from ..core.onset_latency import DEFAULT_MAX_LATENCY, DEFAULT_THRESHOLD, onset_latencies
-from ..core.path_metrics import Circle, circularity, distance_to_circle, lap_index, path_error
+from ..core.path_metrics import (TRACKED_LAP_TOLERANCE, Circle, circularity, distance_to_circle, lap_index,
+                                 path_error)
 from ..core.smoothness import log_dimensionless_jerk, sparc, speed_profile
 from ..core.step_signal import durations_by_value, entries_into, rising_edges, time_on
 from ..core.tracking_error import distance_to_target, per_trial_error, progression
@@ -216,7 +217,7 @@ def _mm(x: float) -> float:
 def _path_error(a: Analysis, options: ReportOptions) -> None:
     if not _needs_circle(a, 'path_error'):
         return
-    err = path_error(_window_wrist(a), a.circle)
+    err = path_error(_window_wrist(a), a.circle, lap_tolerance=TRACKED_LAP_TOLERANCE)
     a.metrics['path_error'] = {'rms_mm': _mm(err.rms), 'max_mm': _mm(err.max), 'laps': err.laps,
                                'per_lap_rms_mm': [_mm(v) for v in err.per_lap_rms]}
 
@@ -225,7 +226,7 @@ def _circularity(a: Analysis, options: ReportOptions) -> None:
     if not _needs_circle(a, 'circularity'):
         return
     w = _window_wrist(a)
-    laps = lap_index(w, a.circle)
+    laps = lap_index(w, a.circle, tolerance=TRACKED_LAP_TOLERANCE)
     per_lap = [circularity(w[laps == k], a.circle) for k in range(int(laps[-1])) if np.sum(laps == k) >= 3]
     if not per_lap:
         a.null('circularity', 'needs at least one complete lap in the analysis window')

@@ -10,6 +10,7 @@ from rclpy.parameter import Parameter
 
 from rehab_robot.core.errors import ConfigurationError
 from rehab_robot.nodes.runtime import EXIT_BAD_PARAMETER, ParamSpec, RehabNode
+from rehab_robot.testing import WaitTimeout
 
 DEMO = str(Path(__file__).with_name('demo_node.py'))
 
@@ -109,9 +110,16 @@ def test_changes_are_validated_with_a_reason(ros_graph):
     ros_graph.wait_for(lambda: client.services_are_ready(), 20, 'the demo parameter services')
 
     def set_(name, value):
-        future = client.set_parameters([Parameter(name, value=value)])
-        ros_graph.wait_for(future.done, 10, f'set {name}')
-        return future.result().results[0]
+        # A first request right after discovery can be lost while the server's reply path is still
+        # matching (DDS services); setting a parameter again is harmless, so ask again.
+        for attempt in range(3):
+            future = client.set_parameters([Parameter(name, value=value)])
+            try:
+                ros_graph.wait_for(future.done, 5, f'set {name}')
+                return future.result().results[0]
+            except WaitTimeout:
+                if attempt == 2:
+                    raise
     assert set_('gain', 5.0).successful
     bad = set_('gain', math.nan)
     assert not bad.successful and 'gain' in bad.reason
