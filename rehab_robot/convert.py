@@ -523,3 +523,20 @@ def recorder_status_from_msg(msg) -> RecorderStatus:
             raise InvalidInput(f'status[{kv.key}]', kv.value, "must read '<n> msgs, <m> pubs'")
         topics[kv.key] = (int(match[1]), int(match[2]))
     return RecorderStatus(bag=msg.status[0].message, topics=topics)
+
+
+# ------------------------------------------------------------------------------ EMG thresholds text
+
+def parse_thresholds(text: str) -> dict[str, float]:
+    """EMG thresholds as text, 'ch=µV, ch=µV, …' (the emg_preprocessor parameter and /emg/status value)
+    → {channel: threshold [µV]}; '' → {}. ValueError on malformed text."""
+    out: dict[str, float] = {}
+    for item in filter(None, (part.strip() for part in text.split(','))):
+        name, sep, value = item.partition('=')
+        if not sep or not name.strip():
+            raise ValueError(f"'{item}' is not channel=µV")
+        number = float(value)
+        if not 0.0 < number < 1e4:
+            raise ValueError(f'{name.strip()} = {number!r} must be within (0, 10000) µV')
+        out[name.strip()] = number
+    return out

@@ -46,7 +46,7 @@ from std_srvs.srv import Trigger
 
 from .. import graph
 from ..config import load_emg_muscles, load_patient
-from ..convert import SampleBlock, block_from_msg, block_msg, ns_to_stamp, status_msg, trigger_msg
+from ..convert import SampleBlock, block_from_msg, block_msg, ns_to_stamp, parse_thresholds, status_msg, trigger_msg
 from ..core.emg_calibration import CalibrationConfig, CalibrationError
 from ..core.emg_faults import ChannelFault, FaultConfig
 from ..core.emg_filter import EmgFilterConfig
@@ -61,20 +61,6 @@ from .rejection import describe_invalid
 from .runtime import ParamSpec, RehabNode, run_node
 
 NODE_NAME = 'emg_preprocessor'
-
-
-def parse_thresholds(text: str) -> dict[str, float]:
-    """'ch=µV, ch=µV, …' → {channel: threshold [µV]}; '' → {}. ValueError on malformed text."""
-    out: dict[str, float] = {}
-    for item in filter(None, (part.strip() for part in text.split(','))):
-        name, sep, value = item.partition('=')
-        if not sep or not name.strip():
-            raise ValueError(f"'{item}' is not channel=µV")
-        number = float(value)
-        if not 0.0 < number < 1e4:
-            raise ValueError(f'{name.strip()} = {number!r} must be within (0, 10000) µV')
-        out[name.strip()] = number
-    return out
 
 
 def _thresholds_problem(text: str) -> str | None:

@@ -312,7 +312,7 @@ class _Collector:
         data.controller = [StatusSample(t=float(sec(t)), level=s.level, message=s.message, values=s.values)
                            for t, s in self._sorted(graph.CONTROLLER_STATUS.name, unique=False)]
         for _, status in self._sorted(graph.EMG_STATUS.name, unique=False):
-            data.emg_thresholds = parse_thresholds(status.values.get('thresholds_uV', '')) or data.emg_thresholds
+            data.emg_thresholds = _status_thresholds(status.values.get('thresholds_uV', '')) or data.emg_thresholds
         urdf = self._sorted(graph.ROBOT_DESCRIPTION.name, unique=False)
         data.urdf = urdf[-1][1] if urdf else None
         return data
@@ -341,18 +341,12 @@ def _urdf(text: str) -> str:
     return text
 
 
-def parse_thresholds(text: str) -> dict[str, float]:
-    """/emg/status 'thresholds_uV' ('ch=µV,ch=µV,…') → {channel: µV}; {} when empty or malformed."""
-    out = {}
-    for item in filter(None, (p.strip() for p in text.split(','))):
-        name, sep, value = item.partition('=')
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            return {}
-        if not sep:
-            return {}
-    return out
+def _status_thresholds(text: str) -> dict[str, float]:
+    """/emg/status 'thresholds_uV' → {channel: µV}; {} when empty or malformed (the report goes on)."""
+    try:
+        return convert.parse_thresholds(text)
+    except ValueError:
+        return {}
 
 
 def _started_utc(meta: dict | None, t0_ns: int, mcap_file: Path) -> str:

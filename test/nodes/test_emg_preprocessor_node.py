@@ -170,6 +170,6 @@ def test_sigterm_exits_zero_and_help_or_bad_parameter_need_no_graph(ros_graph):
 
 @pytest.mark.parametrize('text', ['deltoid_anterior', 'biceps=-1', 'biceps=abc'])
 def test_malformed_threshold_text_is_refused(text):
-    from rehab_robot.nodes.emg_preprocessor import parse_thresholds
+    from rehab_robot.convert import parse_thresholds
     with pytest.raises(ValueError):
         parse_thresholds(text)
