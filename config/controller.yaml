@@ -5,6 +5,8 @@ controller:
   ros__parameters:
     mode: passive                 # passive | active: the mode after the calibration window
     emg_trigger: true             # active mode gated by /emg/trigger (eq. 23); false: every movement on
+    follow_arm: true              # active mode: all 9 joints follow the IK of the arm pose the gated joints describe
+    patient_file: ''              # patient profile ('' = config/patient_default.yaml): shoulder, segment lengths
     calibration_seconds: 2.0      # [s of graph time] start-up hold (EMG rest, force tare) from the first /joint_states
     joint_state_timeout: 0.05     # [s wall] watchdog: /joint_states older than this -> protective stop
     interaction_timeout: 0.05     # [s] /force/interaction_torque older than this -> protective stop
@@ -18,4 +20,4 @@ controller:
     lockstep_timeout: 0.25        # [s wall] lockstep: answer without a missing input after this long
     targets_period: 0.01          # [s] lockstep: /robot/joint_targets at multiples of this
     triggers_period: 0.01         # [s] lockstep: /emg/trigger at multiples of this
-    triggers_offset: 0.0          # [s] lockstep: phase of the /emg/trigger stamps
+    triggers_offset: 0.01         # [s] lockstep: stamp of the first /emg/trigger (blocks stamped at their end)

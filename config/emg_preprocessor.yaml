@@ -9,7 +9,7 @@ emg_preprocessor:
     envelope_window: 0.1        # [s] RMS window T of eq. 21, [0.01, 1]
     notch_hz: 0.0               # [Hz] mains notch: 0 (none), 50 or 60 (must equal mains_hz when set)
     mains_hz: 50.0              # [Hz] mains frequency for the hum detector: 50 or 60
-    threshold_k: 5.0            # [-] T = max(mean + k·std, 1.25·mean) of the rest envelope, [0, 50]
+    threshold_k: 5.0            # [-] T = max(mean + k·std, 1.5·mean) of the rest envelope, [0, 50]
     off_fraction: 0.8           # [-] hysteresis: off below off_fraction·T, [0.05, 1]
     min_on_time: 0.1            # [s] shortest trigger on period, [0, 10]
     min_off_time: 0.05          # [s] shortest trigger off period, [0, 10]

@@ -130,6 +130,15 @@ REALTIME_LOOP = ('sim_hardware', 'force_sensor_driver', 'controller')
 LOCKSTEP_COMMAND_TIMEOUT = 10.0
 
 
+#: Lockstep: who must be listening to the simulator's streams before the controller starts. Sim time
+#: leaves 0 with the controller's first command and every stream is published once per instant, so
+#: a processing node that has not matched yet would miss its first blocks for good (the first EMG
+#: block's trigger is what the controller waits for at t = 10 ms).
+LOCKSTEP_LISTENERS = (('/emg/raw', 'emg_preprocessor'), ('/force/raw', 'force_sensor_driver'),
+                      ('/joint_states', 'force_sensor_driver'), ('/clock', 'circle_trajectory'),
+                      ('/human/arm_pose', 'sim_hardware'), ('/human/arm_pose', 'human_robot_ik'))
+
+
 def start_stages(cfg: SessionConfig) -> tuple[tuple[str, ...], ...]:
     """The order the nodes start in, in stages (each stage waits until the previous one is on the graph).
 
@@ -152,7 +161,7 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
     common = {'use_sim_time': sim_time}
     patient = {'patient_file': cfg.patient_file} if cfg.patient_file else {}
     calib = {'calibration_seconds': cfg.calibration_seconds}
-    controller = {**common, **calib, 'mode': cfg.mode, 'emg_trigger': cfg.emg_trigger}
+    controller = {**common, **patient, **calib, 'mode': cfg.mode, 'emg_trigger': cfg.emg_trigger}
     sim = {}
     if sim_time:
         controller.update(joint_state_timeout=LOCKSTEP_JOINT_STATE_TIMEOUT, lockstep_timeout=LOCKSTEP_INPUT_TIMEOUT)
@@ -315,6 +324,11 @@ class SessionMonitor:
                 return False, f'waiting for the recorder to match {", ".join(unmatched)}'
         return True, 'connected'
 
+    def unheard(self, links) -> list[str]:
+        """Which (topic, subscribing node) pairs of ``links`` are not on the graph yet, as 'node ← topic'."""
+        return [f'{node} ← {topic}' for topic, node in links
+                if not any(info.node_name == node for info in self.node.get_subscriptions_info_by_topic(topic))]
+
     def present(self, nodes) -> list[str]:
         """Which of ``nodes`` are not on the graph yet."""
         names = set(self.node.get_node_names())
@@ -397,7 +411,8 @@ def _start(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, specs: 
         for name in stage:
             sup.start(by_name[name])
         started += stage
-        while (missing := monitor.present(started)):
+        links = LOCKSTEP_LISTENERS if cfg.clock == 'lockstep' and 'sim_hardware' in started else ()
+        while (missing := monitor.present(started) + monitor.unheard(links)):
             if (reason := _deaths(sup, result)):
                 return reason
             if time.monotonic() > deadline:

@@ -284,21 +284,16 @@ def test_killing_sim_hardware_stops_the_controller_within_100_ms_and_ends_the_se
 
 
 # --- active mode ---------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason='without the trigger every joint follows θ + τ/K (eq. 23) and the straps '
-                                       '(~180 N·m/rad in joint space) are stiffer than K (40): the target overshoots '
-                                       'and runs into the joint limits (README)')
 def test_relaxed_patient_without_trigger_is_held_still_in_active_mode(tmp_path):
-    result, monitor = session(tmp_path, 'hold', mode='active', intent='relaxed', emg_trigger=False)
+    result, monitor = session(tmp_path, 'hold', mode='active', intent='relaxed')
     assert result.completed and result.protective_stops == [], format_summary(result)
+    assert result.trigger_activations == 0, format_summary(result)   # resting muscles: the gate stays shut
     lo, hi = monitor.window()
     wrist = np.array([w for t, w in monitor.wrist if lo <= t <= hi])
     drift = float(np.linalg.norm(wrist - wrist[0], axis=1).max())
     assert drift <= 1e-3, f'wrist drifted {drift * 1e3:.2f} mm'
 
 
-@pytest.mark.xfail(strict=False, reason='active mode moves only the gated joints 4/5/7; the shoulder carriage '
-                                        '(joints 1-3) holds, so the arm does not reliably follow the circle: seen '
-                                        '0 laps / 68 mm and 1 lap on other runs (README)')
 def test_strong_following_patient_completes_the_lap_in_active_mode(tmp_path):
     result, _ = session(tmp_path, 'active', mode='active', intent='following', strength=1.0)
     assert result.completed and result.laps == 1, format_summary(result)

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import control_defaults as defaults
 from .errors import ConfigurationError, InvalidInput, SafetyLimitExceeded
+from .arm_follower import ArmFollower
 from .impedance import ImpedanceConfig, GatedImpedanceTarget, direction_gates
 from .joint_range import JointRange
 from .joint_vector import N_JOINTS, check_dt, joint_vector
@@ -131,9 +132,11 @@ class Controller:
     """Composition of PID, impedance, mode switch, safety and safe hold. Starts in HOLD."""
 
     def __init__(self, config: ControllerConfig | None = None, gravity: GravityModel | None = None,
-                 dynamics: InverseDynamics | None = None):
+                 dynamics: InverseDynamics | None = None, follower: ArmFollower | None = None):
         """``gravity`` g(q) and ``dynamics`` (q, v, a) → τ (e.g. ExoModel.gravity_torque and
-        .inverse_dynamics); without ``dynamics`` passive mode has no computed-torque feed-forward."""
+        .inverse_dynamics); without ``dynamics`` passive mode has no computed-torque feed-forward.
+        ``follower``: active mode's redundancy resolution (arm_follower.py; None: the joints no
+        movement gates hold their targets)."""
         self.config = config or ControllerConfig()
         self.gravity = gravity or zero_gravity
         cfg = self.config
@@ -142,7 +145,7 @@ class Controller:
         self._passive_gains = False
         self.trajectory = TargetTrajectory(cfg.trajectory)
         self.computed_torque = None if dynamics is None else ComputedTorque(dynamics, cfg.drives)
-        self.modes = ModeSwitch(cfg.modes, GatedImpedanceTarget(cfg.impedance, cfg.joint_range))
+        self.modes = ModeSwitch(cfg.modes, GatedImpedanceTarget(cfg.impedance, cfg.joint_range), follower)
         self.latch = ProtectiveStop()
         self.saturation = TorqueSaturationMonitor(cfg.safety)
         self._effort = np.asarray(cfg.pid.output_limit, dtype=float)

@@ -7,9 +7,13 @@ equal to the rest level would be crossed half the time at rest, so we use
 
 over the rest envelope E_rest (after its first window and the filter's settling are discarded).
 k = 5 keeps the false-trigger rate negligible for a 100 ms window (the rest envelope is ≈ Gaussian
-with ≈ 8 % relative spread; the chi-square tail at +5σ is ~1e-7 per window) while staying well below a
-weak voluntary contraction (≈ 1.4× rest). ``min_ratio`` guards against a rest recording so smooth
-(long window, very stationary noise) that mean + k·std sits on top of the mean.
+with ≈ 8 % relative spread; the chi-square tail at +5σ is ~1e-7 per window) — if std is known. From
+the 2 s rest window of a session it is not: the 100 ms envelope has only ~18 independent windows in
+it, so std is uncertain by ~±17 % and mean + 5·std can sit at +4σ of the true spread. Measured on
+the synthesizer's rest EMG (8 channels, 8 movements, 2 s calibration, 60 s rest, 8 seeds): a floor
+of 1.25·mean gave 4 false triggers in 2 of the 8 runs, 1.5·mean none. So ``min_ratio`` = 1.5: a
+threshold a voluntary contraction (the envelope rises to several times rest) still crosses early,
+and the guard against a rest recording so smooth that mean + k·std sits on top of the mean.
 
 A rest recording is refused when it is too short, when a channel is flat (no electrode signal: a
 zero threshold would trigger on anything), or when it is not at rest: the recording is cut into
@@ -43,7 +47,7 @@ class CalibrationConfig:
     ``min_rest_seconds`` [s] of usable envelope required; ``flat_rms`` [µV] rest envelope mean below
     which a channel counts as flat; ``n_segments`` and ``max_segment_ratio`` [-] the at-rest test."""
     k: float = 5.0
-    min_ratio: float = 1.25
+    min_ratio: float = 1.5
     min_rest_seconds: float = 1.0
     flat_rms: float = 0.2
     n_segments: int = 4

@@ -18,6 +18,7 @@ import numpy as np
 
 from . import control_defaults as defaults
 from .errors import ConfigurationError, InvalidInput
+from .arm_follower import ArmFollower, follow_or_hold
 from .impedance import GatedImpedanceTarget, direction_gates
 from .joint_vector import N_JOINTS, check_dt, joint_vector
 
@@ -42,9 +43,13 @@ class ModeConfig:
 class ModeSwitch:
     """Chooses and smooths the PID setpoint. ``reset`` before use; ``request`` a mode any time."""
 
-    def __init__(self, config: ModeConfig | None = None, impedance: GatedImpedanceTarget | None = None):
+    def __init__(self, config: ModeConfig | None = None, impedance: GatedImpedanceTarget | None = None,
+                 follower: ArmFollower | None = None):
+        """``follower``: active mode's targets become the IK of the arm pose the gated target describes
+        (arm_follower.py); without it the joints no movement gates keep their targets."""
         self.config = config or ModeConfig()
         self.impedance = impedance or GatedImpedanceTarget()
+        self.follower = follower
         self._speed = np.asarray(self.config.transition_speed, dtype=float)
         self.mode = Mode.HOLD
         self._pending: Mode | None = None
@@ -78,8 +83,20 @@ class ModeSwitch:
                 raise InvalidInput('targets', None, 'passive mode needs the IK joint targets')
             return targets
         if self.mode is Mode.ACTIVE:
-            return self.impedance.step(q, tau, triggers, dt)
+            return self._follow(self.impedance.step(q, tau, triggers, dt))
         return self.hold_pose
+
+    def _follow(self, target: np.ndarray) -> np.ndarray:
+        """Active mode's target with the follower's redundancy resolution (the impedance law goes on
+        from it); a resolved target outside the allowed range is not taken: the previous one stays."""
+        if self.follower is None:
+            return target
+        previous = self.impedance.previous
+        resolved = follow_or_hold(self.follower, target, previous)
+        if not self.impedance.allows(resolved):
+            resolved = previous
+        self.impedance.retarget(resolved)
+        return resolved.copy()
 
     def step(self, *, q, targets, interaction_torque, triggers: Mapping[str, bool], dt: float) -> np.ndarray:
         """The setpoint [m | rad] for this period from measured q, IK ``targets`` (passive mode),

@@ -19,7 +19,8 @@ input ages on a steady clock, runs the watchdog, and reports on /controller/stat
   and waits for a mode command.
 * Lockstep (``use_sim_time`` true): /joint_states(t) is answered once /force/interaction_torque(t) and
   the targets/triggers the mode needs for t are in (core.lockstep), or after ``lockstep_timeout``
-  [s wall] with what is there (a warning). Inputs whose topic has no publisher are not waited for.
+  [s wall] with what is there (a warning). Inputs whose topic has no publisher are not waited for,
+  except before the first answer (sim time leaves 0 with it; a publisher may not be discovered yet).
   Ages given to the core are then sim-time differences to t (reproducible); the wall watchdog only
   counts while no /joint_states is waiting for an answer. In real time every /joint_states is
   answered at once with the newest inputs.
@@ -44,10 +45,12 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 
-from .. import graph
+from .. import config, graph
 from ..convert import (joint_command_msg, joint_state_from_msg, parse_controller_command, stamp_to_ns,
                        status_msg, trigger_from_msg, with_stamp_ns)
 from ..core import control_defaults as defaults
+from ..core.arm_follower import ArmFollower
+from ..core.ik import IkSolver
 from ..core.controller import Controller, ControllerConfig, ControllerInputs, ControllerOutput
 from ..core.errors import InvalidInput
 from ..core.exo_model import ExoModel
@@ -87,6 +90,12 @@ PARAMS = (
                           "'mode <name>' on /controller/command (refused while stopped or without its input)"),
     ParamSpec(name='emg_trigger', default=True, read_only=True,
               description='active mode gated by /emg/trigger (eq. 23); false: every movement counts as triggered'),
+    ParamSpec(name='follow_arm', default=True, read_only=True,
+              description='active mode: every joint follows the IK of the arm pose the gated joints describe, '
+                          "the patient's shoulder fixed (core/arm_follower.py); false: ungated joints hold"),
+    ParamSpec(name='patient_file', default='', read_only=True,
+              description="patient profile YAML ('' = config/patient_default.yaml): shoulder and segment "
+                          'lengths for follow_arm (the robot set to this patient, as human_robot_ik has it)'),
     ParamSpec(name='calibration_seconds', default=2.0, lo=0.0, hi=60.0, read_only=True,
               description='[s of graph time] hold from the first /joint_states before switching to mode'),
     ParamSpec(name='joint_state_timeout', default=0.05, lo=0.005, hi=10.0, read_only=True,
@@ -111,8 +120,10 @@ PARAMS = (
               description='[s] lockstep: /robot/joint_targets come at multiples of this period'),
     ParamSpec(name='triggers_period', default=0.01, lo=0.001, hi=1.0, read_only=True,
               description='[s] lockstep: /emg/trigger comes at multiples of this period'),
-    ParamSpec(name='triggers_offset', default=0.0, lo=0.0, hi=1.0, read_only=True,
-              description='[s] lockstep: phase of the /emg/trigger stamps within their period'),
+    ParamSpec(name='triggers_offset', default=0.01, lo=0.0, hi=1.0, read_only=True,
+              description='[s] lockstep: stamp of the first /emg/trigger, the phase of the later ones (EMG '
+                          'blocks are stamped at their end: the first 10 ms block answers at 10 ms; before it '
+                          'no trigger is waited for)'),
 )
 
 
@@ -126,6 +137,20 @@ def controller_config(p: dict) -> ControllerConfig:
                           max_age_targets=p['targets_timeout'], max_age_triggers=p['triggers_timeout'])
     return ControllerConfig(pid=pid, impedance=ImpedanceConfig(stiffness=tuple(p['impedance_stiffness'])),
                             safety=safety)
+
+
+def arm_follower(patient_file: str) -> ArmFollower:
+    """Active mode's redundancy resolution for the patient of ``patient_file`` ('' = the default)."""
+    patient = config.load_patient(patient_file or None)
+    solver = IkSolver.for_patient(config.geometry_for_patient(patient), patient)
+    return ArmFollower(solver=solver, shoulder=patient.shoulder_position)
+
+
+def _same(a, b) -> bool:
+    """Two parsed input values are equal (arrays element-wise, anything else by ==)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)
+    return a == b
 
 
 def lockstep_requirements(p: dict) -> dict[str, InputRequirement]:
@@ -180,6 +205,7 @@ class ControllerNode(RehabNode):
         self.js_timeout = p['joint_state_timeout']
         self.lockstep_timeout = p['lockstep_timeout']
         self.lockstep = bool(self.get_parameter('use_sim_time').value)
+        self.follower = arm_follower(p['patient_file']) if p['follow_arm'] else None
         self._all_triggered = {m: True for m in self.config.impedance.movement_gates}
         self._target_range = self.config.joint_range.allowed()
 
@@ -288,6 +314,8 @@ class ControllerNode(RehabNode):
             stamp_ns = stamp_to_ns(msg.header.stamp)
             value = parse(msg)
             last = self.streams[name].latest
+            if last is not None and stamp_ns == last.stamp_ns and _same(value, last.value):
+                return   # a repeat (lockstep start: the graph re-sends its first messages for late joiners)
             if last is not None and not stamp_ns > last.stamp_ns:
                 raise InvalidInput('header.stamp', stamp_ns, f'not after the previous message ({last.stamp_ns} ns)')
         except InvalidInput as exc:
@@ -325,7 +353,8 @@ class ControllerNode(RehabNode):
             self._reject(DESCRIPTION, InvalidInput('robot_description', msg.data[:40], str(exc).splitlines()[0]))
             return
         self.model, self._urdf = model, msg.data
-        self.controller = Controller(self.config, gravity=model.gravity_torque, dynamics=model.inverse_dynamics)
+        self.controller = Controller(self.config, gravity=model.gravity_torque, dynamics=model.inverse_dynamics,
+                                     follower=self.follower)
         self.get_logger().info(f'model from /robot_description ({model.n} joints): gravity compensation on')
         self._update_status()
         if self.lockstep:
@@ -460,10 +489,13 @@ class ControllerNode(RehabNode):
             reqs.append(self.requirements[TARGETS])
         elif mode is Mode.ACTIVE and self.emg_trigger:
             reqs.append(self.requirements[TRIGGERS])
-        reqs = [r for r in reqs if self._has_publisher(r.name)]   # never wait for a node that is not there
+        absent = [r for r in reqs if not self._has_publisher(r.name)]
+        reqs = [r for r in reqs if r not in absent]   # never wait for a node that is not there …
         stamps = {name: (s.latest.stamp_ns if s.latest else None) for name, s in self.streams.items()}
         missing = list(missing_inputs(t_ns, stamps, tuple(reqs)))
-        if self.controller is None and self._has_publisher(DESCRIPTION):
+        if self.answered == 0:   # … except at the start, where it may not be discovered yet (lockstep_timeout)
+            missing += [f'a publisher of {TOPIC[r.name].name}' for r in absent]
+        if self.controller is None and (self._has_publisher(DESCRIPTION) or self.answered == 0):
             missing.append(DESCRIPTION)
         return missing
 

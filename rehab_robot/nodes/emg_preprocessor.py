@@ -95,7 +95,7 @@ PARAMS = (
     ParamSpec(name='mains_hz', default=50.0, check=_one_of(50.0, 60.0),
               description='[Hz] mains frequency for the hum detector (50 or 60)'),
     ParamSpec(name='threshold_k', default=5.0, lo=0.0, hi=50.0,
-              description='[-] rest calibration: T_ch = max(mean + k·std, 1.25·mean) of the rest envelope'),
+              description='[-] rest calibration: T_ch = max(mean + k·std, 1.5·mean) of the rest envelope'),
     ParamSpec(name='off_fraction', default=0.8, lo=0.05, hi=1.0,
               description='[-] hysteresis: a triggered movement turns off below off_fraction·T_ch'),
     ParamSpec(name='min_on_time', default=0.1, lo=0.0, hi=10.0,

@@ -29,8 +29,10 @@ until the new one succeeds).
 Input checks (dropped with a throttled warning, nothing published, state untouched): layout, sensor
 names/count, NaN/inf, sample period (1/``sample_rate``), a block starting before the previous one
 ended (t0 jumping back ≥ 1 s is a new stream: filter, tare and joint history restart); joint states
-with unknown/missing names, NaN, or a stamp not after the previous one. A gap in /force/raw is
-warned and the filter runs on.
+with unknown/missing names, NaN, or a stamp before the newest one. A gap in /force/raw is
+warned and the filter runs on. Exact repeats (the newest /joint_states stamp again, the previous
+/force/raw block again) are what a lockstep simulator sends while it waits for the graph's first
+answer: not errors; a repeated joint state is answered with the τ already published for it.
 """
 from __future__ import annotations
 
@@ -158,6 +160,8 @@ class ForceSensorDriver(RehabNode):
         self._status = (SensorStatus.OK,) * len(self._specs)
         self._pending = None
         self._count = 0
+        self._raw_t0: int | None = None
+        self._tau_stamp: int | None = None
 
     # -- inputs ----------------------------------------------------------------------------------
     def _on_description(self, msg) -> None:
@@ -172,6 +176,7 @@ class ForceSensorDriver(RehabNode):
         self._model = model
         self.get_logger().info(f'robot model from /robot_description ({model.n} joints)')
         self._publish_status(None)
+        self._try_torque(final=False)
 
     def _on_joint_state(self, msg) -> None:
         try:
@@ -181,7 +186,15 @@ class ForceSensorDriver(RehabNode):
             self._drop('joint_states', f'/joint_states dropped: {describe_invalid(exc)}')
             return
         newest = self._joints.newest_stamp
-        if newest is not None and stamp <= newest:
+        if newest is not None and stamp == newest:
+            # Lockstep start: the simulator repeats its first messages until the graph answers, for
+            # nodes that joined late: answer again with the τ of that instant (never a new one).
+            if self._tau_stamp == stamp:
+                self._pub_tau.publish(self._tau_msg)
+            else:
+                self._try_torque(final=False)
+            return
+        if newest is not None and stamp < newest:
             if newest - stamp < self._stream.restart_jump_ns:
                 self._drop('joint_order', f'/joint_states dropped: stamp {stamp} ns is not after {newest} ns')
                 return
@@ -215,6 +228,9 @@ class ForceSensorDriver(RehabNode):
             self._drop('raw', f'/force/raw dropped: {describe_invalid(exc)}')
             return
         verdict = self._stream.check(block.t0_ns, block.dt_ns)
+        if verdict.timing is BlockTiming.OVERLAP and block.t0_ns == self._raw_t0 \
+                and -verdict.gap_ns == block.data.shape[0] * block.dt_ns:
+            return                                 # the previous block repeated (lockstep start, above)
         if verdict.timing is BlockTiming.OVERLAP:
             self._drop('overlap', f'/force/raw dropped: t0_ns={block.t0_ns} starts {-verdict.gap_ns / 1e6:.3f} ms '
                                   'before the previous block ended (duplicate or out of order)')
@@ -227,6 +243,7 @@ class ForceSensorDriver(RehabNode):
             self.warn_throttled('gap', f'/force/raw: {verdict.gap_ns / 1e6:.3f} ms of samples missing before '
                                        f't0_ns={block.t0_ns}; the filter runs on')
         self._stream.accept(block.t0_ns, block.dt_ns, block.data.shape[0])
+        self._raw_t0 = block.t0_ns
         self._n_samples += block.data.shape[0]
         forces = self._process(block.data)
         stamp = block.t0_ns + (block.data.shape[0] - 1) * block.dt_ns
@@ -285,10 +302,10 @@ class ForceSensorDriver(RehabNode):
         newest = self._joints.newest_stamp
         if not final and (newest is None or newest < stamp):
             return                                 # a joint state for this instant may still come
-        self._pending = None
-        if self._model is None:
+        if self._model is None:   # keep the sample: its τ follows when the model comes
             self.warn_throttled('model', 'no τ yet: waiting for /robot_description (latched URDF)')
             return
+        self._pending = None
         joint = self._joints.at_or_before(stamp)
         if joint is None or stamp - joint[0] > self._values['max_joint_state_age'] * 1e9:
             age = 'none' if joint is None else f'{(stamp - joint[0]) / 1e6:.1f} ms old'
@@ -298,6 +315,7 @@ class ForceSensorDriver(RehabNode):
             return
         tau = interaction_torque(self._model, joint[1], self._specs, forces, trusted)
         refill_effort_msg(self._tau_msg, stamp, tau)
+        self._tau_stamp = stamp
         self._pub_tau.publish(self._tau_msg)
         self._n_tau += 1
 
