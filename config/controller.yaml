@@ -19,5 +19,6 @@ controller:
     status_rate: 10.0             # [Hz] /controller/status (also on every change)
     lockstep_timeout: 0.25        # [s wall] lockstep: answer without a missing input after this long
     targets_period: 0.01          # [s] lockstep: /robot/joint_targets at multiples of this
+    command_subscribers: 1        # lockstep: matched /joint_commands subscribers before the first answer
     triggers_period: 0.01         # [s] lockstep: /emg/trigger at multiples of this
     triggers_offset: 0.01         # [s] lockstep: stamp of the first /emg/trigger (blocks stamped at their end)

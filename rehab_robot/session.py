@@ -164,7 +164,8 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
     controller = {**common, **patient, **calib, 'mode': cfg.mode, 'emg_trigger': cfg.emg_trigger}
     sim = {}
     if sim_time:
-        controller.update(joint_state_timeout=LOCKSTEP_JOINT_STATE_TIMEOUT, lockstep_timeout=LOCKSTEP_INPUT_TIMEOUT)
+        controller.update(joint_state_timeout=LOCKSTEP_JOINT_STATE_TIMEOUT, lockstep_timeout=LOCKSTEP_INPUT_TIMEOUT,
+                          command_subscribers=1 + (bag_path is not None))
         sim['command_timeout'] = LOCKSTEP_COMMAND_TIMEOUT
     specs = [
         NodeSpec(executable='sim_hardware', params={

@@ -92,8 +92,6 @@ def test_every_node_exits_0_within_2_s_of_sigint(plain):
     assert set(result.exit_seconds) == set(result.exit_codes)
 
 
-@pytest.mark.xfail(strict=False, reason='the first ticks depend on when the controller hears the URDF and the first '
-                                        'τ (it answers unarmed meanwhile): seen 4.607 vs 4.621 mm max, RMS equal (README)')
 def test_lockstep_session_is_reproducible_for_a_seed(plain, recorded):
     a, b = plain[0].as_dict(), recorded[0].as_dict()
     for key in ('completed', 'laps', 'wrist_path_error_mm', 'trigger_activations', 'protective_stops',
@@ -177,8 +175,6 @@ def injected(lockstep_dir):
     return result, monitor, sent['n']
 
 
-@pytest.mark.xfail(strict=False, reason='seen: a burst of ≥ 5 garbage /joint_states (old stamps) latches the '
-                                        "controller's INVALID_INPUT stop, and the lockstep graph then stalls (README)")
 def test_invalid_messages_on_every_input_topic_move_nothing(injected, plain):
     result, monitor, rounds = injected
     assert rounds >= 10
@@ -199,8 +195,6 @@ def _bag_counts(bag: str) -> dict[str, int]:
         return {c.topic: c.msgcount for c in reader.connections}
 
 
-@pytest.mark.xfail(strict=False, reason='the simulator can match the controller\'s /joint_commands ~50 ms before the '
-                                        'recorder does: seen 22 of 5536 commands missing at the start (README)')
 def test_recorded_session_reads_back_with_every_published_message(recorded):
     result, monitor = recorded
     assert result.completed, format_summary(result)

@@ -27,8 +27,10 @@ input ages on a steady clock, runs the watchdog, and reports on /controller/stat
 * Every message is validated (convert.py): a bad one is dropped with a throttled warning naming the
   problem and counted; it never changes the command. A bad /joint_states is answered (if its stamp is
   new) with the command in force and reported to the core, which latches INVALID_INPUT after
-  ``max_consecutive_invalid`` in a row. A /joint_states re-sent with the stamp just answered gets the
-  same command again (the robot missed it); an older stamp is rejected.
+  ``max_consecutive_invalid`` in a row; one with an old stamp is not the robot's current state and is
+  only dropped (the watchdog still stops a robot whose valid states stop coming). A /joint_states
+  re-sent with the stamp just answered gets the same command again (the robot missed it); an older
+  stamp is rejected.
 
 Commands (/controller/command): 'rearm', 'hold', 'stop' (operator protective stop), 'mode passive',
 'mode active'.
@@ -116,6 +118,9 @@ PARAMS = (
               description='[Hz] /controller/status rate (also published on every change)'),
     ParamSpec(name='lockstep_timeout', default=0.25, lo=0.005, hi=5.0,
               description='[s wall] lockstep: answer /joint_states(t) with what is there after this long'),
+    ParamSpec(name='command_subscribers', default=1, lo=0, hi=16, read_only=True,
+              description='lockstep: the first /joint_states is answered once /joint_commands has this many '
+                          'matched subscribers (the simulator; +1 for a recorder, which must not miss the start)'),
     ParamSpec(name='targets_period', default=0.01, lo=0.001, hi=1.0, read_only=True,
               description='[s] lockstep: /robot/joint_targets come at multiples of this period'),
     ParamSpec(name='triggers_period', default=0.01, lo=0.001, hi=1.0, read_only=True,
@@ -204,6 +209,7 @@ class ControllerNode(RehabNode):
         self.calibration_ns = round(p['calibration_seconds'] * NS)
         self.js_timeout = p['joint_state_timeout']
         self.lockstep_timeout = p['lockstep_timeout']
+        self.command_subscribers = p['command_subscribers']
         self.lockstep = bool(self.get_parameter('use_sim_time').value)
         self.follower = arm_follower(p['patient_file']) if p['follow_arm'] else None
         self._all_triggered = {m: True for m in self.config.impedance.movement_gates}
@@ -269,10 +275,12 @@ class ControllerNode(RehabNode):
             sample = joint_state_from_msg(msg, require=('position', 'velocity'))
         except InvalidInput as exc:
             self._reject(JOINT_STATES, exc)
-            self._report_invalid_joint_state()
             if new:   # answer it (lockstep waits for that stamp) with the command already in force
+                self._report_invalid_joint_state()
                 self._last_js_ns = stamp_ns
                 self._publish_command(stamp_ns, self._held_torque())
+            # else: an old stamp is not the robot's current state (a replay, a stray publisher): it says
+            # nothing about the robot, so it does not count towards the invalid-input stop
             return
         if stamp_ns == self._last_js_ns:
             self._answer_again(stamp_ns)
@@ -485,6 +493,8 @@ class ControllerNode(RehabNode):
     def _missing(self, t_ns: int) -> list[str]:
         reqs = [self.requirements[INTERACTION]]
         mode = self._intended_mode()
+        if self.auto_mode is not None and (self._first_js_ns is None or t_ns - self._first_js_ns < self.calibration_ns):
+            mode = Mode.HOLD   # the calibration hold uses neither targets nor triggers: wait from its end
         if mode is Mode.PASSIVE:
             reqs.append(self.requirements[TARGETS])
         elif mode is Mode.ACTIVE and self.emg_trigger:
@@ -495,6 +505,8 @@ class ControllerNode(RehabNode):
         missing = list(missing_inputs(t_ns, stamps, tuple(reqs)))
         if self.answered == 0:   # … except at the start, where it may not be discovered yet (lockstep_timeout)
             missing += [f'a publisher of {TOPIC[r.name].name}' for r in absent]
+            if self._cmd_pub.get_subscription_count() < self.command_subscribers:
+                missing.append(f'{self.command_subscribers} subscribers of {graph.JOINT_COMMANDS.name}')
         if self.controller is None and (self._has_publisher(DESCRIPTION) or self.answered == 0):
             missing.append(DESCRIPTION)
         return missing
