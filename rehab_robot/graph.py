@@ -48,14 +48,26 @@ class Durability(enum.Enum):
 
 @dataclass(frozen=True, kw_only=True)
 class QosSpec:
-    """A KEEP_LAST QoS profile: reliability, durability and history depth [messages]."""
+    """A KEEP_LAST QoS profile: reliability, durability and history depth [messages].
+
+    ``keep`` (transient-local only): how many messages the publisher keeps for late joiners, when
+    more than ``depth``; a reader asking for a deep queue (the recorder) gets them all, a reader of
+    ``depth`` only the newest."""
     reliability: Reliability
     durability: Durability
     depth: int
+    keep: int | None = None
 
     def __post_init__(self) -> None:
         if not 1 <= self.depth <= 10_000:
             raise ValueError(f'QoS depth {self.depth!r} must be within [1, 10000]')
+        if self.keep is not None and not (self.durability is Durability.TRANSIENT_LOCAL
+                                          and self.depth <= self.keep <= 10_000):
+            raise ValueError(f'QoS keep {self.keep!r} needs transient-local durability and depth ≤ keep ≤ 10000')
+
+    def publisher(self):
+        """The rclpy ``QoSProfile`` for the publisher (its history is ``keep`` when set)."""
+        return self.to_rclpy(depth=self.keep)
 
     def to_rclpy(self, *, depth: int | None = None):
         """The rclpy ``QoSProfile`` (optionally with another depth, e.g. a recorder's deeper queue)."""
@@ -70,13 +82,17 @@ class QosSpec:
 
     def describe(self) -> str:
         """Short text for tables: ``reliable, volatile, depth 10``."""
-        return f'{self.reliability.value}, {self.durability.value}, depth {self.depth}'
+        kept = f' (publisher keeps {self.keep})' if self.keep else ''
+        return f'{self.reliability.value}, {self.durability.value}, depth {self.depth}{kept}'
 
 
 STREAM_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
 COMMAND_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=1)
 EVENT_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
 LATCHED_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.TRANSIENT_LOCAL, depth=1)
+#: Status topics: latched, and the last 100 kept for a recorder that matches late (a node's first
+#: statuses predate the recorder's match when the node starts after it, e.g. the controller in lockstep).
+STATUS_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.TRANSIENT_LOCAL, depth=1, keep=100)
 #: What rclpy's TimeSource subscribes with is best-effort depth 1; a reliable writer matches it.
 CLOCK_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=1)
 
@@ -173,7 +189,7 @@ JOINT_COMMANDS = TopicSpec(
     units='effort N·m (joint1: N)', frame='', publisher='controller',
     description='joint torque commands for the 9 joints, in `effort`; position/velocity empty')
 CONTROLLER_STATUS = TopicSpec(
-    name='/controller/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS,
+    name='/controller/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=STATUS_QOS,
     rate_hz=10.0, units='', frame='', publisher='controller',
     description='one DiagnosticStatus: level OK/WARN/ERROR (ERROR = protective stop), message = why, '
                 'values: mode, armed, stop_reason, counters of rejected inputs')
@@ -196,7 +212,7 @@ CLOCK = TopicSpec(
     description='simulation time (only in sim-time runs, use_sim_time:=true)', rate_note='100 Hz of sim time (lockstep)')
 
 TASK_STATUS = TopicSpec(
-    name='/task/status', type_name='std_msgs/msg/String', qos=LATCHED_QOS, rate_hz=None,
+    name='/task/status', type_name='std_msgs/msg/String', qos=STATUS_QOS, rate_hz=None,
     units='', frame='', publisher='circle_trajectory',
     description="task progress: 'waiting' (start pose held during calibration), 'running lap k/N', "
                 "'done' (end pose held)")
@@ -213,12 +229,12 @@ FORCE_INTERACTION_TORQUE = TopicSpec(
     description='interaction torque τ = Σ Jᵢᵀ Fᵢ of the trusted cuff forces, per joint, in `effort`; '
                 'header.stamp = stamp of the /force/raw sample it came from')
 FORCE_STATUS = TopicSpec(
-    name='/force/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS, rate_hz=None,
+    name='/force/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=STATUS_QOS, rate_hz=None,
     units='', frame='', publisher='force_sensor_driver',
     description='one DiagnosticStatus: level OK / WARN (taring, no URDF yet) / ERROR (a sensor saturated or '
                 'overloaded); values: tare, model, <sensor> = ok|overload|saturated, excluded (from τ)')
 EMG_STATUS = TopicSpec(
-    name='/emg/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=LATCHED_QOS, rate_hz=None,
+    name='/emg/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=STATUS_QOS, rate_hz=None,
     units='', frame='', publisher='emg_preprocessor',
     description='one DiagnosticStatus: level OK / WARN (calibrating, calibration failed) / ERROR (an '
                 'electrode fault); values: calibration, thresholds, <channel> = ok|flat|rail|mains_hum, blocked')

@@ -149,7 +149,7 @@ class CircleTrajectory(RehabNode):
                                f'{self._stream.hold} s holding the start pose, at {values["rate"]} Hz')
 
     def _publisher(self, spec: graph.TopicSpec):
-        return self.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())
+        return self.create_publisher(spec.msg_class(), spec.name, spec.qos.publisher())
 
     def _start_aligned(self) -> None:
         self.destroy_timer(self._timer)

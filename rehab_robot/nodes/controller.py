@@ -242,7 +242,7 @@ class ControllerNode(RehabNode):
         self._cmd_pub = self.create_publisher(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
                                               graph.JOINT_COMMANDS.qos.to_rclpy())
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
-                                                 graph.CONTROLLER_STATUS.qos.to_rclpy())
+                                                 graph.CONTROLLER_STATUS.qos.publisher())
         self._subs = {name: self.create_subscription(TOPIC[name].msg_class(), TOPIC[name].name, callback, qos(name))
                       for name, callback in ((JOINT_STATES, self._on_joint_states), (INTERACTION, self._on_interaction),
                                              (TARGETS, self._on_targets), (TRIGGERS, self._on_triggers),
@@ -493,12 +493,14 @@ class ControllerNode(RehabNode):
     def _missing(self, t_ns: int) -> list[str]:
         reqs = [self.requirements[INTERACTION]]
         mode = self._intended_mode()
-        if self.auto_mode is not None and (self._first_js_ns is None or t_ns - self._first_js_ns < self.calibration_ns):
-            mode = Mode.HOLD   # the calibration hold uses neither targets nor triggers: wait from its end
         if mode is Mode.PASSIVE:
             reqs.append(self.requirements[TARGETS])
         elif mode is Mode.ACTIVE and self.emg_trigger:
             reqs.append(self.requirements[TRIGGERS])
+        if self.auto_mode is not None and (self._first_js_ns is None or t_ns - self._first_js_ns < self.calibration_ns):
+            # The calibration hold does not use targets or triggers: their first messages may predate our
+            # subscription, so each is waited for (keeping its node in step) once its first has come.
+            reqs = [r for r in reqs if r.name == INTERACTION or self.streams[r.name].latest is not None]
         absent = [r for r in reqs if not self._has_publisher(r.name)]
         reqs = [r for r in reqs if r not in absent]   # never wait for a node that is not there …
         stamps = {name: (s.latest.stamp_ns if s.latest else None) for name, s in self.streams.items()}

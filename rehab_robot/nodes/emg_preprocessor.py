@@ -157,7 +157,7 @@ class EmgPreprocessor(RehabNode):
         self._pub_trigger = self.create_publisher(graph.EMG_TRIGGER.msg_class(), graph.EMG_TRIGGER.name,
                                                   graph.EMG_TRIGGER.qos.to_rclpy())
         self._pub_status = self.create_publisher(graph.EMG_STATUS.msg_class(), graph.EMG_STATUS.name,
-                                                 graph.EMG_STATUS.qos.to_rclpy())
+                                                 graph.EMG_STATUS.qos.publisher())
         self.create_subscription(graph.EMG_RAW.msg_class(), graph.EMG_RAW.name, self._on_raw,
                                  graph.EMG_RAW.qos.to_rclpy())
         self.create_service(Trigger, '~/recalibrate', self._on_recalibrate)

@@ -134,7 +134,7 @@ class ForceSensorDriver(RehabNode):
         tau = graph.FORCE_INTERACTION_TORQUE
         self._pub_tau = self.create_publisher(tau.msg_class(), tau.name, tau.qos.to_rclpy())
         self._pub_status = self.create_publisher(graph.FORCE_STATUS.msg_class(), graph.FORCE_STATUS.name,
-                                                 graph.FORCE_STATUS.qos.to_rclpy())
+                                                 graph.FORCE_STATUS.qos.publisher())
         self.create_subscription(graph.ROBOT_DESCRIPTION.msg_class(), graph.ROBOT_DESCRIPTION.name,
                                  self._on_description, graph.ROBOT_DESCRIPTION.qos.to_rclpy())
         self.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name, self._on_joint_state,
