@@ -12,8 +12,9 @@ patient's shoulder where it is (fixed in `world`, the patient sits): the upper a
 upper arm (O4 → O6), the forearm along the robot forearm (O6 → O7), the patient's segment lengths.
 The IK of that pose (ik.py, eqs. 1-17) gives all nine targets: the same arm directions, elbow
 flexion and wrist, with the carriage (joints 1-4) and the humeral rotation (joint 6) where the IK
-puts them for that pose. A pose the IK refuses (singular, out of reach or limits) is not followed:
-the previous resolved target stays.
+puts them for that pose. IncrementalFollower applies this to changes only (the robot is never pulled
+into alignment without the patient's volition). A pose the IK refuses (singular, out of reach or
+limits) is not followed: the previous target stays.
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ import numpy as np
 from .dh import dh_frames
 from .errors import InvalidInput, UnreachablePose
 from .ik import IkSolver
-from .joint_vector import N_JOINTS, joint_vector
+from .joint_vector import joint_vector
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,12 +70,40 @@ class ArmFollower:
         return np.asarray(solved, dtype=float)
 
 
-def follow_or_hold(follower: ArmFollower | None, target: np.ndarray, previous: np.ndarray) -> np.ndarray:
-    """``follower.resolve(target)``, or ``previous`` when there is no follower's answer for it
-    (no follower configured: ``target`` itself)."""
-    if follower is None:
-        return target
-    try:
-        return follower.resolve(target, previous)
-    except (UnreachablePose, InvalidInput):
-        return np.array(previous, dtype=float).reshape(N_JOINTS)
+class IncrementalFollower:
+    """Active mode's use of an ArmFollower: the robot follows *changes* of the arm pose.
+
+    Each step adds IK(pose(target)) − IK(pose(previous)) to the previous target, so the joints the
+    movements gate keep the impedance law's values (the IK reproduces them) and the carriage and
+    humeral rotation move as the arm pose changes — and a robot not exactly aligned with the
+    patient's shoulder when active mode starts is not pulled into alignment: without the patient's
+    volition nothing moves. ``reset`` when active mode starts.
+    """
+
+    def __init__(self, follower: ArmFollower):
+        self.follower = follower
+        self._base: np.ndarray | None = None   # IK of the previous target's arm pose
+
+    def reset(self) -> None:
+        """Forget the previous target (active mode starts)."""
+        self._base = None
+
+    def step(self, target, previous) -> np.ndarray:
+        """The followed target [m | rad] for the impedance law's ``target``, the last one ``previous``.
+
+        A pose the IK refuses is not followed: ``previous`` (target outside the IK's reach) or
+        ``target`` itself (the previous pose has no IK: the gated joints move, the rest hold).
+        """
+        target, previous = joint_vector('target', target), joint_vector('previous', previous)
+        try:
+            if self._base is None:
+                self._base = self.follower.resolve(previous)
+        except (UnreachablePose, InvalidInput):
+            return target
+        try:
+            resolved = self.follower.resolve(target, self._base)
+        except (UnreachablePose, InvalidInput):
+            return previous
+        followed = previous + (resolved - self._base)
+        self._base = resolved
+        return followed

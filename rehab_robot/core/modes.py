@@ -18,7 +18,7 @@ import numpy as np
 
 from . import control_defaults as defaults
 from .errors import ConfigurationError, InvalidInput
-from .arm_follower import ArmFollower, follow_or_hold
+from .arm_follower import ArmFollower, IncrementalFollower
 from .impedance import GatedImpedanceTarget, direction_gates
 from .joint_vector import N_JOINTS, check_dt, joint_vector
 
@@ -49,7 +49,7 @@ class ModeSwitch:
         (arm_follower.py); without it the joints no movement gates keep their targets."""
         self.config = config or ModeConfig()
         self.impedance = impedance or GatedImpedanceTarget()
-        self.follower = follower
+        self.follower = None if follower is None else IncrementalFollower(follower)
         self._speed = np.asarray(self.config.transition_speed, dtype=float)
         self.mode = Mode.HOLD
         self._pending: Mode | None = None
@@ -92,9 +92,10 @@ class ModeSwitch:
         if self.follower is None:
             return target
         previous = self.impedance.previous
-        resolved = follow_or_hold(self.follower, target, previous)
+        resolved = self.follower.step(target, previous)
         if not self.impedance.allows(resolved):
             resolved = previous
+            self.follower.reset()
         self.impedance.retarget(resolved)
         return resolved.copy()
 
@@ -116,6 +117,8 @@ class ModeSwitch:
             self.transitioning = True
             if self.mode is Mode.ACTIVE:
                 self.impedance.reset(self.setpoint)
+                if self.follower is not None:
+                    self.follower.reset()
             elif self.mode is Mode.HOLD:
                 self.hold_pose = q.copy()
         self._pending = None
