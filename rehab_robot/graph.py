@@ -87,7 +87,10 @@ class QosSpec:
 
 
 STREAM_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
-COMMAND_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=1)
+#: Commands: volatile, so a restarted node is never handed a stale command. Depth 10, not 1: with depth 1
+#: one stray publisher's message overwrites the real command in a busy reader's queue (seen: a garbage
+#: /joint_commands replaced the controller's answer and stalled a lockstep run); readers pick by stamp.
+COMMAND_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
 EVENT_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
 LATCHED_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.TRANSIENT_LOCAL, depth=1)
 #: Status topics: latched, and the last 100 kept for a recorder that matches late (a node's first
