@@ -21,7 +21,7 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml rehab_robot_entry_poin
 # The main job: an active-mode circle session with the default patient, on simulated hardware,
 # recorded under bags/ (ROS_DOMAIN_ID from the environment, default 0).
 run: setup
-	$(VENV)/bin/rehab-robot session --mode active --task circle --record bags
+	$(VENV)/bin/rehab-robot session --mode active --task circle --clock lockstep --record bags
 
 test: setup
 	$(PY) -m pytest $(PYTEST_ARGS)

@@ -20,8 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from . import convert, graph
-from .config import load_patient
+from .config import geometry_for_patient, load_patient
 from .core.circle_task import CircleTask
+from .core.dh import dh_frames
+from .core.joint_vector import N_JOINTS
 from .core.path_metrics import TRACKED_LAP_TOLERANCE, Circle, path_error
 from .launch import NodeSpec, Supervisor, ros_environment
 
@@ -77,6 +79,8 @@ class SessionResult:
     laps_target: int = 0
     rms_mm: float = math.nan
     max_mm: float = math.nan
+    measured_rms_mm: float = math.nan   # the wrist as the robot measures it (encoders + FK)
+    measured_max_mm: float = math.nan
     trigger_activations: int = 0
     protective_stops: list[str] = field(default_factory=list)
     bag: str | None = None
@@ -96,6 +100,7 @@ class SessionResult:
         return {
             'completed': self.completed, 'laps': self.laps, 'laps_target': self.laps_target,
             'wrist_path_error_mm': {'rms': _round(self.rms_mm), 'max': _round(self.max_mm)},
+            'measured_wrist_path_error_mm': {'rms': _round(self.measured_rms_mm), 'max': _round(self.measured_max_mm)},
             'trigger_activations': self.trigger_activations, 'protective_stops': self.protective_stops,
             'bag': self.bag, 'died': self.died, 'exit_codes': self.exit_codes,
             'wall_seconds': round(self.wall_seconds, 2), 'graph_seconds': round(self.graph_seconds, 3),
@@ -108,6 +113,8 @@ def _round(x: float) -> float | None:
     return None if not math.isfinite(x) else round(x, 3)
 
 
+#: /sim/human_pose comes every 10 ms of graph time; the measured wrist is taken on the same grid.
+POSE_PERIOD_NS = 10_000_000
 #: Graph time the session keeps running after the task is done [s]: the wrist settles on the end of
 #: its last lap (it trails the target), and the summary's path window ends here.
 SETTLE_SECONDS = 0.5
@@ -137,6 +144,11 @@ LOCKSTEP_COMMAND_TIMEOUT = 10.0
 LOCKSTEP_LISTENERS = (('/emg/raw', 'emg_preprocessor'), ('/force/raw', 'force_sensor_driver'),
                       ('/joint_states', 'force_sensor_driver'), ('/clock', 'circle_trajectory'),
                       ('/human/arm_pose', 'sim_hardware'), ('/human/arm_pose', 'human_robot_ik'))
+
+
+#: … and, when recording, what the recorder must have matched of the simulator's streams by then.
+RECORDER_LISTENS = tuple((topic, RECORDER) for topic in ('/joint_states', '/force/raw', '/emg/raw', '/clock',
+                                                         '/sim/human_pose'))
 
 
 def start_stages(cfg: SessionConfig) -> tuple[tuple[str, ...], ...]:
@@ -212,6 +224,7 @@ class SessionMonitor:
         self.trigger_on: dict[str, bool] = {}
         self.activations: list[int] = []                # stamps [ns] of trigger rising edges
         self.wrist: list[tuple[int, np.ndarray]] = []   # (stamp [ns], true wrist [m])
+        self.joints: list[tuple[int, np.ndarray]] = []  # (stamp [ns], q) on the wrist's 10 ms grid
         self._last_target: np.ndarray | None = None
         self.moving: tuple[int, int] | None = None      # first and last stamp [ns] the target moved
         self.done_at: int | None = None                 # newest wrist stamp when 'done' came [ns]
@@ -220,6 +233,7 @@ class SessionMonitor:
         self._sub(graph.topic('/controller/status'), self._on_status)
         self._sub(graph.topic('/emg/trigger'), self._on_trigger)
         self._sub(graph.topic('/sim/human_pose'), self._on_pose)
+        self._sub(graph.JOINT_STATES, self._on_joint_states)
         self._sub(graph.topic('/task/target'), self._on_target)
         self._sub(graph.topic('/task/status'), self._on_task)
         self.recorder: dict[str, tuple[int, int]] | None = None
@@ -292,6 +306,25 @@ class SessionMonitor:
             self.first_graph_ns = stamp
         self.last_graph_ns = stamp
         self.wrist.append((stamp, np.asarray(pose.wrist, dtype=float)))
+
+    def _on_joint_states(self, msg) -> None:
+        stamp = convert.stamp_to_ns(msg.header.stamp)
+        if stamp % POSE_PERIOD_NS == 0 and len(msg.position) == N_JOINTS:
+            self.joints.append((stamp, np.array(msg.position, dtype=float)))
+
+    def measured_wrist(self, lo: int, hi: int) -> np.ndarray:
+        """The human wrist [m] as the robot measures it, at its /joint_states stamped in [lo, hi] on the
+        10 ms grid: from the FK of the encoders, E = O6 + l_hr·z6 (eqs. 2-3 inverted) and W = E + forearm
+        along O6 → O7 — what a lab without motion capture sees; the straps' give is invisible to it."""
+        patient = load_patient(self.cfg.patient_file or None)
+        geometry = geometry_for_patient(patient)
+        out = []
+        for t, q in self.joints:
+            if lo <= t <= hi and np.all(np.isfinite(q)):
+                f = dh_frames(geometry, q)
+                o6, o7, z6 = f['6'][:3, 3], f['7'][:3, 3], f['6'][:3, 2]
+                out.append(o6 + geometry.l_hr * z6 + patient.forearm_length * (o7 - o6) / np.linalg.norm(o7 - o6))
+        return np.array(out).reshape(-1, 3)
 
     def window(self) -> tuple[int, int] | None:
         """Stamps [ns] of the path window: the task's motion plus SETTLE_SECONDS (None before it moved)."""
@@ -412,7 +445,9 @@ def _start(cfg: SessionConfig, sup: Supervisor, monitor: SessionMonitor, specs: 
         for name in stage:
             sup.start(by_name[name])
         started += stage
-        links = LOCKSTEP_LISTENERS if cfg.clock == 'lockstep' and 'sim_hardware' in started else ()
+        links = ()
+        if cfg.clock == 'lockstep' and 'sim_hardware' in started:
+            links = LOCKSTEP_LISTENERS + (RECORDER_LISTENS if cfg.record_dir is not None else ())
         while (missing := monitor.present(started) + monitor.unheard(links)):
             if (reason := _deaths(sup, result)):
                 return reason
@@ -518,6 +553,10 @@ def _summarise(monitor: SessionMonitor, result: SessionResult) -> None:
         err = path_error(np.array(wrist), monitor.circle, lap_tolerance=TRACKED_LAP_TOLERANCE)
         result.rms_mm, result.max_mm, result.laps = err.rms * 1e3, err.max * 1e3, err.laps
         result.path_samples = len(wrist)
+        measured = monitor.measured_wrist(lo, hi)
+        if len(measured) >= 3:
+            m = path_error(measured, monitor.circle, lap_tolerance=TRACKED_LAP_TOLERANCE)
+            result.measured_rms_mm, result.measured_max_mm = m.rms * 1e3, m.max * 1e3
 
 
 def format_summary(result: SessionResult) -> str:
@@ -525,7 +564,9 @@ def format_summary(result: SessionResult) -> str:
     lines = ['session summary',
              f'  completed:            {"yes" if result.completed else "no"} ({result.reason})',
              f'  laps:                 {result.laps} of {result.laps_target}',
-             f'  wrist path error:     RMS {result.rms_mm:.2f} mm, max {result.max_mm:.2f} mm',
+             f'  wrist path error:     RMS {result.rms_mm:.2f} mm, max {result.max_mm:.2f} mm (true wrist, simulation)',
+             f'  measured by robot:    RMS {result.measured_rms_mm:.2f} mm, max {result.measured_max_mm:.2f} mm '
+             '(encoders + FK; the straps\' give is invisible to it)',
              f'  trigger activations:  {result.trigger_activations}',
              f'  protective stops:     {len(result.protective_stops)}'
              + (f' ({"; ".join(result.protective_stops)})' if result.protective_stops else ''),
