@@ -5,6 +5,7 @@ circle_trajectory:
   ros__parameters:
     task: circle                    # circle | reach
     patient_file: ''                # '' = config/patient_default.yaml (arm lengths, shoulder position)
+    wait_for_robot: false           # real time: start the task when /robot_description (the robot) is up
     diameter: 0.24                  # [m] circle in the frontal (x-z) plane (paper: 24 cm)
     depth: 0.45                     # [m] circle centre in front of the shoulder, at shoulder height
     centre_offset: [0.0, 0.0, 0.0]  # [m] moves the centre by (x, y, z); write floats

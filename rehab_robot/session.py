@@ -113,8 +113,6 @@ def _round(x: float) -> float | None:
     return None if not math.isfinite(x) else round(x, 3)
 
 
-#: /sim/human_pose comes every 10 ms of graph time; the measured wrist is taken on the same grid.
-POSE_PERIOD_NS = 10_000_000
 #: Graph time the session keeps running after the task is done [s]: the wrist settles on the end of
 #: its last lap (it trails the target), and the summary's path window ends here.
 SETTLE_SECONDS = 0.5
@@ -155,16 +153,17 @@ def start_stages(cfg: SessionConfig) -> tuple[tuple[str, ...], ...]:
     """The order the nodes start in, in stages (each stage waits until the previous one is on the graph).
 
     What defines the session's time must start last, so that every other node hears it from its
-    first message: in real time the simulator's clock starts with its first tick (so it starts after
-    every consumer is listening) and the task's clock with circle_trajectory's first tick (after the
-    simulator, so the task never runs before the rest window is over); in lockstep sim time stands at
+    first message: in real time the simulator's clock starts with its first tick, so it starts after
+    every other node is up and listening (circle_trajectory waits for its /robot_description to start
+    the task's clock; no node's start-up — seconds of imports on 2 cores — then starves the running
+    loop); in lockstep sim time stands at
     0 until the controller's first command, so the controller comes last (by then every node has the
     simulator's first messages and circle_trajectory waits on /clock 0)."""
     rest = ('emg_preprocessor', 'force_sensor_driver', 'human_robot_ik')
     recorder = ((RECORDER,),) if cfg.record_dir is not None else ()
     if cfg.clock == 'lockstep':
         return (*recorder, (*rest, 'circle_trajectory'), ('sim_hardware',), ('controller',))
-    return (*recorder, (*rest, 'controller'), ('sim_hardware',), ('circle_trajectory',))
+    return (*recorder, (*rest, 'controller', 'circle_trajectory'), ('sim_hardware',))
 
 
 def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
@@ -189,7 +188,8 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
         NodeSpec(executable='human_robot_ik', params={**common, **patient}),
         NodeSpec(executable='controller', params=controller),
         NodeSpec(executable='circle_trajectory', params={**common, **patient, **calib, 'task': cfg.task,
-                                                         'laps': cfg.laps, 'period': cfg.period}),
+                                                         'laps': cfg.laps, 'period': cfg.period,
+                                                         'wait_for_robot': not sim_time}),
     ]
     if bag_path is not None:
         specs.append(NodeSpec(executable=RECORDER, params={**common, 'bag_path': str(bag_path)}))
@@ -224,7 +224,7 @@ class SessionMonitor:
         self.trigger_on: dict[str, bool] = {}
         self.activations: list[int] = []                # stamps [ns] of trigger rising edges
         self.wrist: list[tuple[int, np.ndarray]] = []   # (stamp [ns], true wrist [m])
-        self.joints: list[tuple[int, np.ndarray]] = []  # (stamp [ns], q) on the wrist's 10 ms grid
+        self.joints: list[tuple[int, np.ndarray]] = []  # (stamp [ns], q) of every /joint_states
         self._last_target: np.ndarray | None = None
         self.moving: tuple[int, int] | None = None      # first and last stamp [ns] the target moved
         self.done_at: int | None = None                 # newest wrist stamp when 'done' came [ns]
@@ -308,19 +308,18 @@ class SessionMonitor:
         self.wrist.append((stamp, np.asarray(pose.wrist, dtype=float)))
 
     def _on_joint_states(self, msg) -> None:
-        stamp = convert.stamp_to_ns(msg.header.stamp)
-        if stamp % POSE_PERIOD_NS == 0 and len(msg.position) == N_JOINTS:
-            self.joints.append((stamp, np.array(msg.position, dtype=float)))
+        if len(msg.position) == N_JOINTS:
+            self.joints.append((convert.stamp_to_ns(msg.header.stamp), np.array(msg.position, dtype=float)))
 
     def measured_wrist(self, lo: int, hi: int) -> np.ndarray:
-        """The human wrist [m] as the robot measures it, at its /joint_states stamped in [lo, hi] on the
-        10 ms grid: from the FK of the encoders, E = O6 + l_hr·z6 (eqs. 2-3 inverted) and W = E + forearm
+        """The human wrist [m] as the robot measures it, at the /joint_states stamped like a /sim/human_pose
+        (the simulator publishes both on the same ticks, every 10 ms) in [lo, hi]: from the FK of the encoders, E = O6 + l_hr·z6 (eqs. 2-3 inverted) and W = E + forearm
         along O6 → O7 — what a lab without motion capture sees; the straps' give is invisible to it."""
         patient = load_patient(self.cfg.patient_file or None)
         geometry = geometry_for_patient(patient)
-        out = []
+        out, poses = [], {t for t, _ in self.wrist}
         for t, q in self.joints:
-            if lo <= t <= hi and np.all(np.isfinite(q)):
+            if lo <= t <= hi and t in poses and np.all(np.isfinite(q)):
                 f = dh_frames(geometry, q)
                 o6, o7, z6 = f['6'][:3, 3], f['7'][:3, 3], f['6'][:3, 2]
                 out.append(o6 + geometry.l_hr * z6 + patient.forearm_length * (o7 - o6) / np.linalg.norm(o7 - o6))

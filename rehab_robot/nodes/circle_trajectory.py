@@ -8,7 +8,8 @@ nanosecond — and computed for that time, not for "now", so the values are the 
 (core.task_schedule). /task/status (std_msgs/String, latched) says 'waiting', 'running lap k/N' or
 'done'.
 
-Phases (nodes.md), timed from the node's first tick (its first /clock in sim time): the start pose is
+Phases (nodes.md), timed from the node's first tick (its first /clock in sim time; in real time with
+``wait_for_robot`` the first tick after /robot_description arrived): the start pose is
 held for ``calibration_seconds`` + 0.5 s, then ``laps`` laps of the task run, then the end pose is
 held (and still published) with status 'done'.
 
@@ -67,6 +68,9 @@ PARAMS = (
               description='circle: the paper\'s circle drawing; reach: minimum-jerk point-to-point trials'),
     ParamSpec(name='patient_file', default='', read_only=True,
               description="patient profile YAML ('' = config/patient_default.yaml): arm lengths, shoulder"),
+    ParamSpec(name='wait_for_robot', default=False, read_only=True,
+              description='real time: the first tick waits for /robot_description (the robot is up), so the '
+                          'task is timed from the robot\'s start, not from this node\'s'),
     ParamSpec(name='diameter', default=0.24, lo=0.01, hi=1.0, read_only=True, description='[m] circle diameter'),
     ParamSpec(name='depth', default=0.45, lo=0.05, hi=1.0, read_only=True,
               description='[m] circle centre in front of the shoulder (along +y), at shoulder height'),
@@ -140,16 +144,30 @@ class CircleTrajectory(RehabNode):
         self._target_pub = self._publisher(graph.TASK_TARGET)
         self._status_pub = self._publisher(graph.TASK_STATUS)
         self._publish_status('waiting')
+        self._timer = None
         if self.get_parameter('use_sim_time').value:
             self._timer = self.create_timer(self._tick_ns / NS_PER_S, self._on_tick)
+        elif values['wait_for_robot']:
+            spec = graph.ROBOT_DESCRIPTION
+            self._robot_sub = self.create_subscription(spec.msg_class(), spec.name, self._on_robot, spec.qos.to_rclpy())
         else:
-            delay = (-self.get_clock().now().nanoseconds) % self._tick_ns + ALIGN_NS
-            self._timer = self.create_timer(delay / NS_PER_S, self._start_aligned)
+            self._align()
         self.get_logger().info(f'{values["task"]}: {values["laps"]} lap(s) of {values["period"]} s after '
                                f'{self._stream.hold} s holding the start pose, at {values["rate"]} Hz')
 
     def _publisher(self, spec: graph.TopicSpec):
         return self.create_publisher(spec.msg_class(), spec.name, spec.qos.publisher())
+
+    def _on_robot(self, msg) -> None:
+        """The robot is up (its URDF is out): start ticking, once."""
+        if self._timer is None:
+            self.get_logger().info('robot up (/robot_description): the task starts')
+            self._align()
+
+    def _align(self) -> None:
+        """Start the ticks on the next multiple of the tick period (plus ALIGN_NS)."""
+        delay = (-self.get_clock().now().nanoseconds) % self._tick_ns + ALIGN_NS
+        self._timer = self.create_timer(delay / NS_PER_S, self._start_aligned)
 
     def _start_aligned(self) -> None:
         self.destroy_timer(self._timer)
