@@ -113,6 +113,8 @@ def _round(x: float) -> float | None:
     return None if not math.isfinite(x) else round(x, 3)
 
 
+#: Queue depth of the session monitor's subscriptions [messages] (10 s of /joint_states).
+MONITOR_DEPTH = 5000
 #: Graph time the session keeps running after the task is done [s]: the wrist settles on the end of
 #: its last lap (it trails the target), and the summary's path window ends here.
 SETTLE_SECONDS = 0.5
@@ -240,7 +242,9 @@ class SessionMonitor:
         self._sub(graph.topic('/recorder/status'), self._on_recorder)
 
     def _sub(self, spec, callback) -> None:
-        self.node.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy())
+        # A deep queue, as the recorder has: the summary counts every sample, and this process is not in
+        # the lockstep loop (nothing waits for it), so under load it would otherwise lose the oldest.
+        self.node.create_subscription(spec.msg_class(), spec.name, callback, spec.qos.to_rclpy(depth=MONITOR_DEPTH))
 
     @property
     def last_graph_time(self) -> float:
