@@ -15,6 +15,8 @@ channels, label ``"channels <name>,<name>,…"``. Channel names must not contain
 """
 from __future__ import annotations
 
+import struct
+
 import array
 import re
 from dataclasses import dataclass
@@ -540,3 +542,11 @@ def parse_thresholds(text: str) -> dict[str, float]:
             raise ValueError(f'{name.strip()} = {number!r} must be within (0, 10000) µV')
         out[name.strip()] = number
     return out
+
+
+def header_stamp_ns(raw: bytes) -> int:
+    """header.stamp [ns] of a serialised message whose first field is a std_msgs/Header, without
+    deserialising it (CDR: 4 bytes encapsulation, then int32 sec, uint32 nanosec, little endian as
+    Fast DDS writes it): what a raw subscription can afford at 500 Hz."""
+    sec, nsec = struct.unpack_from('<iI', raw, 4)
+    return sec * 1_000_000_000 + nsec

@@ -226,7 +226,7 @@ class SessionMonitor:
         self.trigger_on: dict[str, bool] = {}
         self.activations: list[int] = []                # stamps [ns] of trigger rising edges
         self.wrist: list[tuple[int, np.ndarray]] = []   # (stamp [ns], true wrist [m])
-        self.joints: list[tuple[int, np.ndarray]] = []  # (stamp [ns], q) of every /joint_states
+        self.joints: list[tuple[int, bytes]] = []       # (stamp [ns], serialised message) of every /joint_states
         self._last_target: np.ndarray | None = None
         self.moving: tuple[int, int] | None = None      # first and last stamp [ns] the target moved
         self.done_at: int | None = None                 # newest wrist stamp when 'done' came [ns]
@@ -235,7 +235,12 @@ class SessionMonitor:
         self._sub(graph.topic('/controller/status'), self._on_status)
         self._sub(graph.topic('/emg/trigger'), self._on_trigger)
         self._sub(graph.topic('/sim/human_pose'), self._on_pose)
-        self._sub(graph.JOINT_STATES, self._on_joint_states)
+        # Lockstep only (in real time 500 Hz more here costs the loop's cores and delays this process's other
+        # callbacks); raw: only the wrist's ticks are deserialised, at the end.
+        if cfg.clock == 'lockstep':
+            self.node.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name,
+                                          self._on_joint_states, graph.JOINT_STATES.qos.to_rclpy(depth=MONITOR_DEPTH),
+                                          raw=True)
         self._sub(graph.topic('/task/target'), self._on_target)
         self._sub(graph.topic('/task/status'), self._on_task)
         self.recorder: dict[str, tuple[int, int]] | None = None
@@ -311,19 +316,23 @@ class SessionMonitor:
         self.last_graph_ns = stamp
         self.wrist.append((stamp, np.asarray(pose.wrist, dtype=float)))
 
-    def _on_joint_states(self, msg) -> None:
-        if len(msg.position) == N_JOINTS:
-            self.joints.append((convert.stamp_to_ns(msg.header.stamp), np.array(msg.position, dtype=float)))
+    def _on_joint_states(self, raw: bytes) -> None:
+        self.joints.append((convert.header_stamp_ns(raw), raw))
 
     def measured_wrist(self, lo: int, hi: int) -> np.ndarray:
         """The human wrist [m] as the robot measures it, at the /joint_states stamped like a /sim/human_pose
-        (the simulator publishes both on the same ticks, every 10 ms) in [lo, hi]: from the FK of the encoders, E = O6 + l_hr·z6 (eqs. 2-3 inverted) and W = E + forearm
-        along O6 → O7 — what a lab without motion capture sees; the straps' give is invisible to it."""
+        (the simulator publishes both on the same ticks, every 10 ms) in [lo, hi]: from the FK of the
+        encoders, E = O6 + l_hr·z6 (eqs. 2-3 inverted) and W = E + forearm along O6 → O7 — what a lab
+        without motion capture sees; the straps' give is invisible to it."""
+        from rclpy.serialization import deserialize_message
         patient = load_patient(self.cfg.patient_file or None)
         geometry = geometry_for_patient(patient)
-        out, poses = [], {t for t, _ in self.wrist}
-        for t, q in self.joints:
-            if lo <= t <= hi and t in poses and np.all(np.isfinite(q)):
+        out, poses, js_type = [], {t for t, _ in self.wrist}, graph.JOINT_STATES.msg_class()
+        for t, raw in self.joints:
+            if not (lo <= t <= hi and t in poses):
+                continue
+            q = np.array(deserialize_message(raw, js_type).position, dtype=float)
+            if q.shape == (N_JOINTS,) and np.all(np.isfinite(q)):
                 f = dh_frames(geometry, q)
                 o6, o7, z6 = f['6'][:3, 3], f['7'][:3, 3], f['6'][:3, 2]
                 out.append(o6 + geometry.l_hr * z6 + patient.forearm_length * (o7 - o6) / np.linalg.norm(o7 - o6))

@@ -17,23 +17,17 @@ issue's targets next to what was measured.
 """
 from __future__ import annotations
 
-import struct
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from .. import convert
+
 TARGETS = {'period_error_p99_ms': 1.0, 'missed_percent': 0.5, 'real_time_factor': 1.5, 'latency_p99_ms': 3.0,
            'graph_cores': 1.5}
 PERIOD_S = 0.002
-
-
-def _stamp_ns(raw: bytes) -> int:
-    """header.stamp of a serialised message whose first field is a std_msgs/Header (CDR: 4 bytes
-    encapsulation, then int32 sec, uint32 nanosec, little endian as Fast DDS writes it)."""
-    sec, nsec = struct.unpack_from('<iI', raw, 4)
-    return sec * 1_000_000_000 + nsec
 
 
 class _Probe:
@@ -63,9 +57,9 @@ class _Probe:
         from .. import graph
         qos = graph.JOINT_STATES.qos.to_rclpy(depth=100)
         node.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name,
-                                 lambda raw: self.js.setdefault(_stamp_ns(raw), time.monotonic()), qos, raw=True)
+                                 lambda raw: self.js.setdefault(convert.header_stamp_ns(raw), time.monotonic()), qos, raw=True)
         node.create_subscription(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
-                                 lambda raw: self.cmd.append((_stamp_ns(raw), time.monotonic())),
+                                 lambda raw: self.cmd.append((convert.header_stamp_ns(raw), time.monotonic())),
                                  graph.JOINT_COMMANDS.qos.to_rclpy(depth=100), raw=True)
 
     def cores(self) -> dict[str, float]:

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 13010000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 63704
+  message_count: 63133
   topics_with_message_count:
   - topic_metadata:
       name: /joint_states
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 6618
+    message_count: 6579
   - topic_metadata:
       name: /emg/raw
       type: std_msgs/msg/Float64MultiArray
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
-    message_count: 6618
+    message_count: 6579
   - topic_metadata:
       name: /force/upper_arm_flexion
       type: geometry_msgs/msg/WrenchStamped
@@ -277,7 +277,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1
+        depth: 10
         reliability: reliable
         durability: volatile
         deadline:
@@ -299,7 +299,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1
+        depth: 10
         reliability: reliable
         durability: volatile
         deadline:
@@ -314,7 +314,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 6505
+    message_count: 6506
   - topic_metadata:
       name: /controller/status
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -336,7 +336,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 497
+    message_count: 304
   - topic_metadata:
       name: /controller/command
       type: std_msgs/msg/String
@@ -402,7 +402,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-    message_count: 1414
+    message_count: 1374
   - topic_metadata:
       name: /sim/human_pose
       type: geometry_msgs/msg/PoseArray
@@ -424,7 +424,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_af0cc36d190e104d546d168d6b39df04fa4b4ccecf59cb4c9ed328d3d5004aa0
-    message_count: 1414
+    message_count: 1374
   - topic_metadata:
       name: /force/interaction_torque
       type: sensor_msgs/msg/JointState
@@ -446,7 +446,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 6505
+    message_count: 6578
   - topic_metadata:
       name: /force/status
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -468,7 +468,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 297
+    message_count: 3
   - topic_metadata:
       name: /emg/status
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -494,15 +494,15 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
-  - session_active_circle_20261213_215836_0.mcap
+  - session_active_circle_20261214_001903_0.mcap
   files:
-  - path: session_active_circle_20261213_215836_0.mcap
+  - path: session_active_circle_20261214_001903_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 13010000000
-    message_count: 63704
+    message_count: 63133
   custom_data:
     recorder: rehab_robot session_recorder
-    started_utc: '2026-12-13T21:58:36.570128+00:00'
+    started_utc: '2026-12-14T00:19:03.789470+00:00'
   ros_distro: jazzy

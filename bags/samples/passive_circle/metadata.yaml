@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 13020000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 61526
+  message_count: 63072
   topics_with_message_count:
   - topic_metadata:
       name: /joint_states
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 6524
+    message_count: 6560
   - topic_metadata:
       name: /emg/raw
       type: std_msgs/msg/Float64MultiArray
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
-    message_count: 1251
+    message_count: 1302
   - topic_metadata:
       name: /emg/trigger
       type: sensor_msgs/msg/JointState
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1251
+    message_count: 1302
   - topic_metadata:
       name: /force/raw
       type: std_msgs/msg/Float64MultiArray
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
-    message_count: 6524
+    message_count: 6560
   - topic_metadata:
       name: /force/upper_arm_flexion
       type: geometry_msgs/msg/WrenchStamped
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-    message_count: 6406
+    message_count: 6510
   - topic_metadata:
       name: /force/upper_arm_abduction
       type: geometry_msgs/msg/WrenchStamped
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-    message_count: 6406
+    message_count: 6510
   - topic_metadata:
       name: /force/forearm_flexion
       type: geometry_msgs/msg/WrenchStamped
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-    message_count: 6406
+    message_count: 6510
   - topic_metadata:
       name: /force/forearm_rotation
       type: geometry_msgs/msg/WrenchStamped
@@ -204,7 +204,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-    message_count: 6406
+    message_count: 6510
   - topic_metadata:
       name: /human/arm_pose
       type: geometry_msgs/msg/PoseArray
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_af0cc36d190e104d546d168d6b39df04fa4b4ccecf59cb4c9ed328d3d5004aa0
-    message_count: 1259
+    message_count: 1301
   - topic_metadata:
       name: /task/target
       type: geometry_msgs/msg/PointStamped
@@ -248,7 +248,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
-    message_count: 1259
+    message_count: 1301
   - topic_metadata:
       name: /task/status
       type: std_msgs/msg/String
@@ -277,7 +277,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1
+        depth: 10
         reliability: reliable
         durability: volatile
         deadline:
@@ -292,14 +292,14 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1259
+    message_count: 1301
   - topic_metadata:
       name: /joint_commands
       type: sensor_msgs/msg/JointState
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1
+        depth: 10
         reliability: reliable
         durability: volatile
         deadline:
@@ -314,7 +314,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 5942
+    message_count: 6511
   - topic_metadata:
       name: /controller/status
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -336,7 +336,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 271
+    message_count: 320
   - topic_metadata:
       name: /controller/command
       type: std_msgs/msg/String
@@ -402,7 +402,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-    message_count: 1311
+    message_count: 1352
   - topic_metadata:
       name: /sim/human_pose
       type: geometry_msgs/msg/PoseArray
@@ -424,7 +424,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_af0cc36d190e104d546d168d6b39df04fa4b4ccecf59cb4c9ed328d3d5004aa0
-    message_count: 1311
+    message_count: 1352
   - topic_metadata:
       name: /force/interaction_torque
       type: sensor_msgs/msg/JointState
@@ -446,7 +446,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 6405
+    message_count: 6559
   - topic_metadata:
       name: /force/status
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -468,7 +468,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 26
+    message_count: 3
   - topic_metadata:
       name: /emg/status
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -490,19 +490,19 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 3
+    message_count: 2
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
-  - session_passive_circle_20261213_215757_0.mcap
+  - session_passive_circle_20261214_001822_0.mcap
   files:
-  - path: session_passive_circle_20261213_215757_0.mcap
+  - path: session_passive_circle_20261214_001822_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 13020000000
-    message_count: 61526
+    message_count: 63072
   custom_data:
     recorder: rehab_robot session_recorder
-    started_utc: '2026-12-13T21:57:57.968743+00:00'
+    started_utc: '2026-12-14T00:18:23.243817+00:00'
   ros_distro: jazzy
