@@ -35,7 +35,10 @@ ERROR = 2
 pytestmark = pytest.mark.timeout(90)
 #: Tests that are not about the watchdog give the inputs 0.2 s (not 0.05 s) before a stale-input stop:
 #: on a loaded 2-core machine a Python publisher may well pause 50 ms, which would be a (correct) stop.
-RELAXED = {'calibration_seconds': 0.2, 'joint_state_timeout': 0.2, 'interaction_timeout': 0.2}
+#: The watchdog limits loosened for these tests (they are about messages, not about a loaded 2-core
+#: machine's scheduling: a CI run saw the fake robot's 100 Hz targets 118 ms apart, a stale_targets stop).
+RELAXED = {'calibration_seconds': 0.2, 'joint_state_timeout': 0.2, 'interaction_timeout': 0.2,
+           'targets_timeout': 0.5, 'triggers_timeout': 0.5}
 
 
 class Probe:
@@ -134,6 +137,21 @@ class Probe:
 
     def command(self, text: str) -> None:
         self.publish(graph.CONTROLLER_COMMAND, graph.CONTROLLER_COMMAND.msg_class()(data=text))
+
+    def command_until(self, text: str, condition, timeout: float, what: str) -> convert.NodeStatus:
+        """Send an idempotent command, again every 0.5 s, until the status meets ``condition``: the first
+        message of a new publisher can be lost while the controller's side of the match is discovered."""
+        last = [-math.inf]
+
+        def done() -> bool:
+            if self.status is not None and condition(self.status):
+                return True
+            if time.monotonic() - last[0] > 0.5:
+                self.command(text)
+                last[0] = time.monotonic()
+            return False
+        self.g.wait_for(done, timeout, f'{what} (last status: {self.status})')
+        return self.status
 
     def counter(self, name: str) -> int:
         return int(self.status.values[f'rejected_{name}'])
@@ -316,8 +334,7 @@ def test_mode_command_and_parameter_switch_mode_and_stop_latches_until_rearm(ros
     probe = Probe(ros_graph)
     probe.wait_status(lambda s: s.level == 0 and s.values['mode'] == 'passive', START_TIMEOUT, 'passive mode')
     for text, mode in (('mode active', 'active'), ('hold', 'hold'), ('mode passive', 'passive')):
-        probe.command(text)
-        probe.wait_status(lambda s: s.values['mode'] == mode, 10, f'{mode} after {text!r}')
+        probe.command_until(text, lambda s: s.values['mode'] == mode, 10, f'{mode} after {text!r}')
     # The `mode` parameter switches like the command; bad values and read-only parameters are refused.
     from rclpy.parameter import Parameter
     from rclpy.parameter_client import AsyncParameterClient
