@@ -7,7 +7,7 @@ input ages on a steady clock, runs the watchdog, and reports on /controller/stat
 
 * Start-up: not armed until /robot_description (the URDF → ExoModel gravity) and a first
   /force/interaction_torque are in; until then each /joint_states is answered with the core's safe
-  hold around the first pose (zero torque before the URDF). The controller starts in HOLD and switches to
+  hold around the first pose (no command at all before the URDF: the robot keeps its brakes on). The controller starts in HOLD and switches to
   ``mode`` once ``calibration_seconds`` of graph time (from the first /joint_states stamp) are over
   and that mode's input is in (passive: a fresh /robot/joint_targets; active: a fresh /emg/trigger,
   unless ``emg_trigger`` is false). A protective stop before that cancels the automatic switch.
@@ -238,7 +238,11 @@ class ControllerNode(RehabNode):
         self._status_key = None
         self._present: dict[str, bool] = {}
 
-        qos = lambda name: TOPIC[name].qos.to_rclpy()  # noqa: E731
+        # Real time: the newest /joint_states and τ only. A controller late by a few periods must answer the
+        # newest state, not work through a backlog (measured: depth 10 kept commands 20 ms behind at p50,
+        # 185 ms at p99, and the hold went unstable under that delay). Lockstep answers every state.
+        newest = () if self.lockstep else (JOINT_STATES, INTERACTION)
+        qos = lambda name: TOPIC[name].qos.to_rclpy(depth=1 if name in newest else None)  # noqa: E731
         self._cmd_pub = self.create_publisher(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
                                               graph.JOINT_COMMANDS.qos.to_rclpy())
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
@@ -392,6 +396,11 @@ class ControllerNode(RehabNode):
         return self.controller is not None and self.streams[INTERACTION].latest is not None
 
     def _answer(self, js: Sample, now: float) -> None:
+        if self.model is None:
+            # No command before the robot's model: even a zero torque would release the simulator's (the
+            # robot's) fail-safe brakes, and the column would drop until the model came.
+            self._update_status()
+            return
         if not self._armed_ready():
             self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
             self._update_status()
@@ -460,10 +469,7 @@ class ControllerNode(RehabNode):
 
     def _unarmed_torque(self, sample) -> np.ndarray:
         """Before arming: the core's safe hold (soft damped PD + gravity) around the first pose seen with
-        the model — gravity alone would let the patient's arm, which the URDF lacks, sink. Zero torque
-        without a model (what sim_hardware applies anyway when no command comes)."""
-        if self.model is None:
-            return np.zeros(N_JOINTS)
+        the model — gravity alone would let the patient's arm, which the URDF lacks, sink."""
         if self._prearm_pose is None:
             self._prearm_pose = sample.position.copy()
         return hold_torque(self.config.hold, hold_pose=self._prearm_pose, q=sample.position, qd=sample.velocity,
