@@ -175,7 +175,7 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
     patient = {'patient_file': cfg.patient_file} if cfg.patient_file else {}
     calib = {'calibration_seconds': cfg.calibration_seconds}
     controller = {**common, **patient, **calib, 'mode': cfg.mode, 'emg_trigger': cfg.emg_trigger}
-    sim = {}
+    sim = {} if sim_time else {'hold_until_command': True}
     if sim_time:
         controller.update(joint_state_timeout=LOCKSTEP_JOINT_STATE_TIMEOUT, lockstep_timeout=LOCKSTEP_INPUT_TIMEOUT,
                           command_subscribers=1 + (bag_path is not None))

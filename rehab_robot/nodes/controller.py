@@ -286,10 +286,11 @@ class ControllerNode(RehabNode):
             # else: an old stamp is not the robot's current state (a replay, a stray publisher): it says
             # nothing about the robot, so it does not count towards the invalid-input stop
             return
-        if stamp_ns == self._last_js_ns:
+        repeat_unanswered = stamp_ns == self._last_js_ns and not self.lockstep and self._last_cmd_ns != stamp_ns
+        if stamp_ns == self._last_js_ns and not repeat_unanswered:
             self._answer_again(stamp_ns)
             return
-        if not new:
+        if not new and not repeat_unanswered:   # (a repeat not answered yet — no model then — is answered now)
             self._reject(JOINT_STATES, InvalidInput('header.stamp', stamp_ns,
                                                     f'not after the previous /joint_states ({self._last_js_ns} ns)'))
             return

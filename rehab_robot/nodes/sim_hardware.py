@@ -20,7 +20,9 @@ Clocks (``clock_mode``):
   catch up in a burst and count as overruns; a backlog over 50 ms is dropped, stamps jump with it).
   Stamps: the node clock at start + sim time. The newest valid command is applied until it is older
   than ``command_timeout`` (wall), then zero torque with the fail-safe brakes on (as before the first
-  command): the robot holds where it is instead of dropping its column onto the patient.
+  command): the robot holds where it is instead of dropping its column onto the patient. With
+  ``hold_until_command`` (the session sets it) the plant holds at t = 0 until the first command, tick 0
+  repeated every 10 ms, so the loop starts closed, as in lockstep.
 * lockstep — stamps are sim time from 0. Each tick publishes /clock (on 10 ms multiples) and its
   messages, then waits for the /joint_commands stamped with that /joint_states stamp, then finishes
   the tick. No such command within ``command_timeout`` (wall): zero torque and a warning. Until the
@@ -55,6 +57,8 @@ STEP_NS = 1_000_000                 # the plant's 1 kHz step [ns]
 SIM_PERIOD_NS = 10_000_000          # /clock and /sim/human_pose every 10 ms of sim time
 TARGET_INPUT = InputRequirement(name='arm_pose', period_ns=10_000_000)   # circle_trajectory, 100 Hz
 MAX_BACKLOG_NS = 50_000_000         # realtime: a longer backlog is dropped, not run in a burst
+#: Real time, before the first command: how often tick 0's messages are repeated [ns].
+HOLD_REPEAT_NS = 10_000_000
 ZERO = np.zeros(9)
 SAMPLES_PER_STEP = EmgParams().samples_per_step
 
@@ -89,6 +93,9 @@ PARAMS = (
               description='[s] rest at the start (patient relaxed) for the EMG and force calibration'),
     ParamSpec(name='command_timeout', default=0.5, lo=0.01, hi=10.0, read_only=True,
               description='[s, wall] no (matching) /joint_commands for this long → zero torque'),
+    ParamSpec(name='hold_until_command', default=False, read_only=True,
+              description='realtime: hold at t = 0 (tick 0 repeated every 10 ms, plant still, brakes on) until '
+                          'the first /joint_commands, as lockstep always does; false: run from the start'),
     ParamSpec(name='joint_state_rate', default=500, lo=100, hi=1000, read_only=True, check=_rate_problem,
               description='[Hz] /joint_states and /force/raw rate, the control tick'),
     ParamSpec(name='emg_block', default=20, lo=SAMPLES_PER_STEP, hi=200, read_only=True, check=_emg_block_problem,
@@ -106,6 +113,7 @@ class SimSettings:
     strength: float | None          # None: from the profile
     calibration_ns: int
     command_timeout: float          # [s]
+    hold_until_command: bool
     steps_per_tick: int
     emg_block_steps: int
 
@@ -114,7 +122,7 @@ class SimSettings:
         return cls(lockstep=p['clock_mode'] == 'lockstep', seed=p['seed'], patient_file=p['patient_file'],
                    intent=Intent(p['intent']), strength=None if p['strength'] == -1.0 else p['strength'],
                    calibration_ns=round(p['calibration_seconds'] * 1e9), command_timeout=p['command_timeout'],
-                   steps_per_tick=1000 // p['joint_state_rate'], emg_block_steps=p['emg_block'] // SAMPLES_PER_STEP)
+                   hold_until_command=p['hold_until_command'], steps_per_tick=1000 // p['joint_state_rate'], emg_block_steps=p['emg_block'] // SAMPLES_PER_STEP)
 
     @property
     def tick_ns(self) -> int:
@@ -246,8 +254,12 @@ class SimHardware(RehabNode):
     def _on_timer(self) -> None:
         now = time.monotonic_ns()
         if self._schedule is None:
-            self._offset_ns = self.get_clock().now().nanoseconds
-            self._schedule = TickSchedule(self.s.tick_ns, now, max_burst=max(1, MAX_BACKLOG_NS // self.s.tick_ns))
+            if self.s.hold_until_command:
+                if not self._hold_realtime_start(now):
+                    return
+            else:
+                self._offset_ns = self.get_clock().now().nanoseconds
+                self._schedule = TickSchedule(self.s.tick_ns, now, max_burst=max(1, MAX_BACKLOG_NS // self.s.tick_ns))
         due = self._schedule.due(now)
         if due.skipped:
             self._offset_ns += due.skipped * self.s.tick_ns
@@ -257,6 +269,30 @@ class SimHardware(RehabNode):
         for _ in range(due.ticks):
             self._start_tick()
             self._finish_tick(torque)
+
+    def _hold_realtime_start(self, now: int) -> bool:
+        """Real time with ``hold_until_command``, before the first command: tick 0 is published and held (its messages repeated every
+        10 ms) — the plant does not run, brakes on, the patient's arm still — until a command answers it;
+        then the clock starts (True). A robot's drives start with their controller: a plant running for
+        seconds on its brakes while the graph starts up would stretch the straps under the arm and jerk
+        at the release."""
+        if not self._first:
+            self._offset_ns = self.get_clock().now().nanoseconds
+            self._start_tick()
+            self._repeated_at = now
+            return False
+        if self._command is None:
+            if now - self._repeated_at >= HOLD_REPEAT_NS:
+                for publisher, msg in self._first:
+                    publisher.publish(msg)
+                self._stats['held_repeats'] += 1
+                self._repeated_at = now
+            return False
+        self._finish_tick(self._realtime_command())
+        # stamps go on from the wall clock now (tick 1 is due one period from now)
+        self._offset_ns = self.get_clock().now().nanoseconds - self._tick * self.s.tick_ns + self.s.tick_ns
+        self._schedule = TickSchedule(self.s.tick_ns, now, max_burst=max(1, MAX_BACKLOG_NS // self.s.tick_ns))
+        return True
 
     def _realtime_command(self) -> np.ndarray:
         if self._command is not None and time.monotonic() - self._command_at <= self.s.command_timeout:
