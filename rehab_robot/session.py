@@ -22,8 +22,8 @@ import numpy as np
 from . import convert, graph
 from .config import geometry_for_patient, load_patient
 from .core.circle_task import CircleTask
-from .core.dh import dh_frames
-from .core.joint_vector import N_JOINTS
+from .core.exo_model import ExoModel
+from .core.human_points_fk import human_elbow_wrist
 from .core.path_metrics import TRACKED_LAP_TOLERANCE, Circle, path_error
 from .launch import NodeSpec, Supervisor, ros_environment
 
@@ -141,14 +141,13 @@ LOCKSTEP_COMMAND_TIMEOUT = 10.0
 #: leaves 0 with the controller's first command and every stream is published once per instant, so
 #: a processing node that has not matched yet would miss its first blocks for good (the first EMG
 #: block's trigger is what the controller waits for at t = 10 ms).
-LOCKSTEP_LISTENERS = (('/emg/raw', 'emg_preprocessor'), ('/force/raw', 'force_sensor_driver'),
-                      ('/joint_states', 'force_sensor_driver'), ('/clock', 'circle_trajectory'),
-                      ('/human/arm_pose', 'sim_hardware'), ('/human/arm_pose', 'human_robot_ik'))
-
-
+LOCKSTEP_LISTENERS = tuple((spec.name, node) for spec, node in (
+    (graph.EMG_RAW, 'emg_preprocessor'), (graph.FORCE_RAW, 'force_sensor_driver'),
+    (graph.JOINT_STATES, 'force_sensor_driver'), (graph.CLOCK, 'circle_trajectory'),
+    (graph.HUMAN_ARM_POSE, 'sim_hardware'), (graph.HUMAN_ARM_POSE, 'human_robot_ik')))
 #: … and, when recording, what the recorder must have matched of the simulator's streams by then.
-RECORDER_LISTENS = tuple((topic, RECORDER) for topic in ('/joint_states', '/force/raw', '/emg/raw', '/clock',
-                                                         '/sim/human_pose'))
+RECORDER_LISTENS = tuple((spec.name, RECORDER) for spec in (
+    graph.JOINT_STATES, graph.FORCE_RAW, graph.EMG_RAW, graph.CLOCK, graph.SIM_HUMAN_POSE))
 
 
 def start_stages(cfg: SessionConfig) -> tuple[tuple[str, ...], ...]:
@@ -320,23 +319,22 @@ class SessionMonitor:
         self.joints.append((convert.header_stamp_ns(raw), raw))
 
     def measured_wrist(self, lo: int, hi: int) -> np.ndarray:
-        """The human wrist [m] as the robot measures it, at the /joint_states stamped like a /sim/human_pose
-        (the simulator publishes both on the same ticks, every 10 ms) in [lo, hi]: from the FK of the
-        encoders, E = O6 + l_hr·z6 (eqs. 2-3 inverted) and W = E + forearm along O6 → O7 — what a lab
-        without motion capture sees; the straps' give is invisible to it."""
+        """The human wrist [m] as the robot measures it (core.human_points_fk: W = O7 + l_hr·z6 from the
+        FK of the encoders — what a lab without motion capture sees; the straps' give is invisible to
+        it), at the /joint_states stamped like a /sim/human_pose (the simulator publishes both on the
+        same ticks, every 10 ms) in [lo, hi]."""
         from rclpy.serialization import deserialize_message
-        patient = load_patient(self.cfg.patient_file or None)
-        geometry = geometry_for_patient(patient)
-        out, poses, js_type = [], {t for t, _ in self.wrist}, graph.JOINT_STATES.msg_class()
+        poses, js_type, q = {t for t, _ in self.wrist}, graph.JOINT_STATES.msg_class(), []
         for t, raw in self.joints:
-            if not (lo <= t <= hi and t in poses):
-                continue
-            q = np.array(deserialize_message(raw, js_type).position, dtype=float)
-            if q.shape == (N_JOINTS,) and np.all(np.isfinite(q)):
-                f = dh_frames(geometry, q)
-                o6, o7, z6 = f['6'][:3, 3], f['7'][:3, 3], f['6'][:3, 2]
-                out.append(o6 + geometry.l_hr * z6 + patient.forearm_length * (o7 - o6) / np.linalg.norm(o7 - o6))
-        return np.array(out).reshape(-1, 3)
+            if lo <= t <= hi and t in poses:
+                try:
+                    q.append(convert.joint_state_from_msg(deserialize_message(raw, js_type)).position)
+                except convert.InvalidInput:
+                    continue
+        if not q:
+            return np.zeros((0, 3))
+        geometry = geometry_for_patient(load_patient(self.cfg.patient_file or None))
+        return human_elbow_wrist(ExoModel.from_geometry(geometry), np.array(q), geometry.l_hr)[1]
 
     def window(self) -> tuple[int, int] | None:
         """Stamps [ns] of the path window: the task's motion plus SETTLE_SECONDS (None before it moved)."""

@@ -45,6 +45,11 @@ class ArmFollower:
             raise InvalidInput('shoulder', self.shoulder, 'must be three finite numbers [m]')
         object.__setattr__(self, '_shoulder', s)
 
+    @classmethod
+    def for_patient(cls, geometry, patient) -> 'ArmFollower':
+        """The follower for a PatientProfile (segment lengths, shoulder position) on ``geometry``."""
+        return cls(solver=IkSolver.for_patient(geometry, patient), shoulder=patient.shoulder_position)
+
     def arm_pose(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Shoulder, elbow, wrist [m] of the human arm aligned with the robot at joints ``q`` [m | rad]:
         the upper arm along O4 → O6, the forearm along O6 → O7, the patient's segment lengths."""

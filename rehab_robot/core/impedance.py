@@ -105,19 +105,12 @@ class GatedImpedanceTarget:
         self._rate = np.asarray(self.config.rate_limit, dtype=float)
         self._lower, self._upper = (joint_range or JointRange()).allowed(self.config.margin)
         self.target: np.ndarray | None = None
-        self._previous = np.zeros(N_JOINTS)
         self.tc = np.zeros(N_JOINTS)
 
     def reset(self, target) -> None:
         """Seed θd [m | rad] (the setpoint in force when active mode starts, so it does not jump)."""
         self.target = joint_vector('target', target)
-        self._previous = self.target.copy()
         self.tc = np.zeros(N_JOINTS)
-
-    @property
-    def previous(self) -> np.ndarray:
-        """θd before the last ``step`` [m | rad] (a copy)."""
-        return self._previous.copy()
 
     def allows(self, target) -> bool:
         """True when every joint of ``target`` [m | rad] is inside the allowed range (with the margin)."""
@@ -138,7 +131,6 @@ class GatedImpedanceTarget:
         if self.target is None:
             self.reset(theta)
         previous = self.target
-        self._previous = previous.copy()
         wanted = emg_gated_target(theta, tau, self._k, 1.0) - previous
         step = np.clip(wanted, -self._rate * dt, self._rate * dt)
         step = np.where((step > 0) & up | (step < 0) & down, step, 0.0)

@@ -83,15 +83,15 @@ class ModeSwitch:
                 raise InvalidInput('targets', None, 'passive mode needs the IK joint targets')
             return targets
         if self.mode is Mode.ACTIVE:
-            return self._follow(self.impedance.step(q, tau, triggers, dt))
+            previous = q if self.impedance.target is None else self.impedance.target
+            return self._follow(self.impedance.step(q, tau, triggers, dt), previous)
         return self.hold_pose
 
-    def _follow(self, target: np.ndarray) -> np.ndarray:
+    def _follow(self, target: np.ndarray, previous: np.ndarray) -> np.ndarray:
         """Active mode's target with the follower's redundancy resolution (the impedance law goes on
-        from it); a resolved target outside the allowed range is not taken: the previous one stays."""
+        from it); a resolved target outside the allowed range is not taken: ``previous`` stays."""
         if self.follower is None:
             return target
-        previous = self.impedance.previous
         resolved = self.follower.step(target, previous)
         if not self.impedance.allows(resolved):
             resolved = previous

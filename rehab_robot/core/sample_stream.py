@@ -8,6 +8,8 @@ know, per block, which of these it is (:class:`BlockTiming`):
 * FIRST: nothing seen yet (or after ``reset``);
 * CONTIGUOUS: starts where expected (within half a sample period, for publishers that round);
 * GAP: starts later than expected — samples were lost; ``gap_ns`` > 0 says how many ns;
+* REPEAT: starts exactly where the previous accepted block started — that block sent again (a
+  lockstep simulator repeats its first messages until the graph answers): nothing new, no error;
 * OVERLAP: starts earlier than expected, by less than ``restart_jump_ns`` — a duplicate or
   out-of-order block (its data were already seen or are older than what was seen);
 * RESTART: starts earlier by ``restart_jump_ns`` or more — the publisher started a new stream (a
@@ -28,6 +30,7 @@ class BlockTiming(enum.Enum):
     FIRST = 'first'
     CONTIGUOUS = 'contiguous'
     GAP = 'gap'
+    REPEAT = 'repeat'
     OVERLAP = 'overlap'
     RESTART = 'restart'
 
@@ -47,10 +50,11 @@ class SampleStreamClock:
             raise ConfigurationError('restart_jump_ns', restart_jump_ns, 'must be a positive integer [ns]')
         self.restart_jump_ns = restart_jump_ns
         self.expected_ns: int | None = None
+        self.last_t0_ns: int | None = None
 
     def reset(self) -> None:
         """Forget the stream: the next block is FIRST."""
-        self.expected_ns = None
+        self.expected_ns = self.last_t0_ns = None
 
     def check(self, t0_ns: int, dt_ns: int) -> TimingVerdict:
         """Judge a block starting at ``t0_ns`` with period ``dt_ns`` [ns] (the clock is not moved)."""
@@ -59,6 +63,8 @@ class SampleStreamClock:
         if self.expected_ns is None:
             return TimingVerdict(timing=BlockTiming.FIRST, gap_ns=0)
         gap = int(t0_ns) - self.expected_ns
+        if int(t0_ns) == self.last_t0_ns:
+            return TimingVerdict(timing=BlockTiming.REPEAT, gap_ns=gap)
         if 2 * abs(gap) < dt_ns:
             return TimingVerdict(timing=BlockTiming.CONTIGUOUS, gap_ns=gap)
         if gap > 0:
@@ -70,3 +76,4 @@ class SampleStreamClock:
     def accept(self, t0_ns: int, dt_ns: int, n_samples: int) -> None:
         """Record that the block (t0_ns, dt_ns, n_samples) was consumed."""
         self.expected_ns = int(t0_ns) + int(dt_ns) * int(n_samples)
+        self.last_t0_ns = int(t0_ns)

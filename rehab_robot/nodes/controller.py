@@ -7,9 +7,9 @@ input ages on a steady clock, runs the watchdog, and reports on /controller/stat
 
 * Start-up: not armed until /robot_description (the URDF → ExoModel gravity) and a first
   /force/interaction_torque are in; until then each /joint_states is answered with the core's safe
-  hold around the first pose (no command at all before the URDF: the robot keeps its brakes on). The controller starts in HOLD and switches to
-  ``mode`` once ``calibration_seconds`` of graph time (from the first /joint_states stamp) are over
-  and that mode's input is in (passive: a fresh /robot/joint_targets; active: a fresh /emg/trigger,
+  hold around the first pose (no command at all before the URDF: the robot keeps its brakes on). The
+  controller starts in HOLD and switches to ``mode`` once ``calibration_seconds`` of graph time (from
+  the first /joint_states stamp) are over and that mode's input is in (passive: a fresh /robot/joint_targets; active: a fresh /emg/trigger,
   unless ``emg_trigger`` is false). A protective stop before that cancels the automatic switch.
 * Watchdog (steady clock, every ``watchdog_period``): /joint_states older than
   ``joint_state_timeout`` or without a publisher → the core's protective stop (STALE_JOINT_STATE /
@@ -52,7 +52,6 @@ from ..convert import (joint_command_msg, joint_state_from_msg, parse_controller
                        status_msg, trigger_from_msg, with_stamp_ns)
 from ..core import control_defaults as defaults
 from ..core.arm_follower import ArmFollower
-from ..core.ik import IkSolver
 from ..core.controller import Controller, ControllerConfig, ControllerInputs, ControllerOutput
 from ..core.errors import InvalidInput
 from ..core.exo_model import ExoModel
@@ -144,13 +143,6 @@ def controller_config(p: dict) -> ControllerConfig:
                             safety=safety)
 
 
-def arm_follower(patient_file: str) -> ArmFollower:
-    """Active mode's redundancy resolution for the patient of ``patient_file`` ('' = the default)."""
-    patient = config.load_patient(patient_file or None)
-    solver = IkSolver.for_patient(config.geometry_for_patient(patient), patient)
-    return ArmFollower(solver=solver, shoulder=patient.shoulder_position)
-
-
 def _same(a, b) -> bool:
     """Two parsed input values are equal (arrays element-wise, anything else by ==)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
@@ -211,7 +203,9 @@ class ControllerNode(RehabNode):
         self.lockstep_timeout = p['lockstep_timeout']
         self.command_subscribers = p['command_subscribers']
         self.lockstep = bool(self.get_parameter('use_sim_time').value)
-        self.follower = arm_follower(p['patient_file']) if p['follow_arm'] else None
+        patient = config.load_patient(p['patient_file'] or None)
+        self.follower = ArmFollower.for_patient(config.geometry_for_patient(patient), patient) \
+            if p['follow_arm'] else None
         self._all_triggered = {m: True for m in self.config.impedance.movement_gates}
         self._target_range = self.config.joint_range.allowed()
 
@@ -286,11 +280,12 @@ class ControllerNode(RehabNode):
             # else: an old stamp is not the robot's current state (a replay, a stray publisher): it says
             # nothing about the robot, so it does not count towards the invalid-input stop
             return
-        repeat_unanswered = stamp_ns == self._last_js_ns and not self.lockstep and self._last_cmd_ns != stamp_ns
-        if stamp_ns == self._last_js_ns and not repeat_unanswered:
-            self._answer_again(stamp_ns)
-            return
-        if not new and not repeat_unanswered:   # (a repeat not answered yet — no model then — is answered now)
+        if stamp_ns == self._last_js_ns:
+            if self.lockstep or self._last_cmd_ns == stamp_ns:
+                self._answer_again(stamp_ns)
+                return
+            # real time: a repeat of a state not answered yet (no model then) is answered now, as new
+        elif not new:
             self._reject(JOINT_STATES, InvalidInput('header.stamp', stamp_ns,
                                                     f'not after the previous /joint_states ({self._last_js_ns} ns)'))
             return

@@ -20,6 +20,7 @@ the stream state is untouched): layout and labels, channel names (all of config/
 any column order, none unknown), NaN/inf, sample period (dt_ns must be 1/``sample_rate``).
 Block timing (t0_ns against the end of the previous block):
 
+* the previous block again (same t0): ignored, not counted — what a lockstep simulator repeats;
 * overlap / duplicate / out of order (t0 earlier by < 1 s): dropped;
 * gap ≤ ``max_gap``: processed as if contiguous (the filter sees a small discontinuity), warned;
 * gap > ``max_gap``: filter, envelope, fault monitor and triggers are reset (all movements off until
@@ -249,6 +250,8 @@ class EmgPreprocessor(RehabNode):
         """Apply the block-timing policy (module docstring); False: drop the block."""
         verdict = self._stream.check(block.t0_ns, block.dt_ns)
         ms = verdict.gap_ns / 1e6
+        if verdict.timing is BlockTiming.REPEAT:
+            return False                          # the previous block sent again: nothing new, no error
         if verdict.timing is BlockTiming.OVERLAP:
             self._drop('overlap', f't0_ns={block.t0_ns} starts {-ms:.3f} ms before the previous block ended '
                                   '(duplicate or out of order)')

@@ -160,7 +160,6 @@ class ForceSensorDriver(RehabNode):
         self._status = (SensorStatus.OK,) * len(self._specs)
         self._pending = None
         self._count = 0
-        self._raw_t0: int | None = None
         self._tau_stamp: int | None = None
 
     # -- inputs ----------------------------------------------------------------------------------
@@ -228,9 +227,8 @@ class ForceSensorDriver(RehabNode):
             self._drop('raw', f'/force/raw dropped: {describe_invalid(exc)}')
             return
         verdict = self._stream.check(block.t0_ns, block.dt_ns)
-        if verdict.timing is BlockTiming.OVERLAP and block.t0_ns == self._raw_t0 \
-                and -verdict.gap_ns == block.data.shape[0] * block.dt_ns:
-            return                                 # the previous block repeated (lockstep start, above)
+        if verdict.timing is BlockTiming.REPEAT:
+            return                                 # the previous block again (lockstep start, above)
         if verdict.timing is BlockTiming.OVERLAP:
             self._drop('overlap', f'/force/raw dropped: t0_ns={block.t0_ns} starts {-verdict.gap_ns / 1e6:.3f} ms '
                                   'before the previous block ended (duplicate or out of order)')
@@ -243,7 +241,6 @@ class ForceSensorDriver(RehabNode):
             self.warn_throttled('gap', f'/force/raw: {verdict.gap_ns / 1e6:.3f} ms of samples missing before '
                                        f't0_ns={block.t0_ns}; the filter runs on')
         self._stream.accept(block.t0_ns, block.dt_ns, block.data.shape[0])
-        self._raw_t0 = block.t0_ns
         self._n_samples += block.data.shape[0]
         forces = self._process(block.data)
         stamp = block.t0_ns + (block.data.shape[0] - 1) * block.dt_ns

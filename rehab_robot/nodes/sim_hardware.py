@@ -122,7 +122,8 @@ class SimSettings:
         return cls(lockstep=p['clock_mode'] == 'lockstep', seed=p['seed'], patient_file=p['patient_file'],
                    intent=Intent(p['intent']), strength=None if p['strength'] == -1.0 else p['strength'],
                    calibration_ns=round(p['calibration_seconds'] * 1e9), command_timeout=p['command_timeout'],
-                   hold_until_command=p['hold_until_command'], steps_per_tick=1000 // p['joint_state_rate'], emg_block_steps=p['emg_block'] // SAMPLES_PER_STEP)
+                   hold_until_command=p['hold_until_command'], steps_per_tick=1000 // p['joint_state_rate'],
+                   emg_block_steps=p['emg_block'] // SAMPLES_PER_STEP)
 
     @property
     def tick_ns(self) -> int:
@@ -258,8 +259,7 @@ class SimHardware(RehabNode):
                 if not self._hold_realtime_start(now):
                     return
             else:
-                self._offset_ns = self.get_clock().now().nanoseconds
-                self._schedule = TickSchedule(self.s.tick_ns, now, max_burst=max(1, MAX_BACKLOG_NS // self.s.tick_ns))
+                self._start_schedule(now, self.get_clock().now().nanoseconds)
         due = self._schedule.due(now)
         if due.skipped:
             self._offset_ns += due.skipped * self.s.tick_ns
@@ -271,11 +271,11 @@ class SimHardware(RehabNode):
             self._finish_tick(torque)
 
     def _hold_realtime_start(self, now: int) -> bool:
-        """Real time with ``hold_until_command``, before the first command: tick 0 is published and held (its messages repeated every
-        10 ms) — the plant does not run, brakes on, the patient's arm still — until a command answers it;
-        then the clock starts (True). A robot's drives start with their controller: a plant running for
-        seconds on its brakes while the graph starts up would stretch the straps under the arm and jerk
-        at the release."""
+        """Real time with ``hold_until_command``, before the first command: tick 0 is published and held
+        (its messages repeated every 10 ms) — the plant does not run, brakes on, the patient's arm still —
+        until a command answers it; then the clock starts (True). A robot's drives start with their
+        controller: a plant running for seconds on its brakes while the graph starts up would stretch
+        the straps under the arm and jerk at the release."""
         if not self._first:
             self._offset_ns = self.get_clock().now().nanoseconds
             self._start_tick()
@@ -283,16 +283,24 @@ class SimHardware(RehabNode):
             return False
         if self._command is None:
             if now - self._repeated_at >= HOLD_REPEAT_NS:
-                for publisher, msg in self._first:
-                    publisher.publish(msg)
-                self._stats['held_repeats'] += 1
+                self._repeat_first()
                 self._repeated_at = now
             return False
         self._finish_tick(self._realtime_command())
         # stamps go on from the wall clock now (tick 1 is due one period from now)
-        self._offset_ns = self.get_clock().now().nanoseconds - self._tick * self.s.tick_ns + self.s.tick_ns
-        self._schedule = TickSchedule(self.s.tick_ns, now, max_burst=max(1, MAX_BACKLOG_NS // self.s.tick_ns))
+        self._start_schedule(now, self.get_clock().now().nanoseconds - (self._tick - 1) * self.s.tick_ns)
         return True
+
+    def _start_schedule(self, now: int, offset_ns: int) -> None:
+        """Real time: ticks from steady time ``now`` [ns], stamped ``offset_ns`` + sim time."""
+        self._offset_ns = offset_ns
+        self._schedule = TickSchedule(self.s.tick_ns, now, max_burst=max(1, MAX_BACKLOG_NS // self.s.tick_ns))
+
+    def _repeat_first(self) -> None:
+        """Publish tick 0's messages again (holding at t = 0 until the first command)."""
+        for publisher, msg in self._first:
+            publisher.publish(msg)
+        self._stats['held_repeats'] += 1
 
     def _realtime_command(self) -> np.ndarray:
         if self._command is not None and time.monotonic() - self._command_at <= self.s.command_timeout:
@@ -341,9 +349,7 @@ class SimHardware(RehabNode):
             return
         age = time.monotonic() - self._published_at
         if not self._started:   # hold at t = 0 until the graph answers; late joiners get the first messages
-            for publisher, msg in self._first:
-                publisher.publish(msg)
-            self._stats['held_repeats'] += 1
+            self._repeat_first()
             return
         if age <= self.s.command_timeout:
             return

@@ -9,7 +9,6 @@ from rehab_robot.core import human_arm
 from rehab_robot.core.arm_follower import ArmFollower, IncrementalFollower
 from rehab_robot.core.circle_task import CircleTask, arm_poses
 from rehab_robot.core.dh import dh_frames
-from rehab_robot.core.ik import IkSolver
 from rehab_robot.core.patient_profile import PatientProfile
 
 PATIENT = PatientProfile()
@@ -17,8 +16,7 @@ PATIENT = PatientProfile()
 
 @pytest.fixture(scope='module')
 def follower():
-    solver = IkSolver.for_patient(geometry_for_patient(PATIENT), PATIENT)
-    return ArmFollower(solver=solver, shoulder=PATIENT.shoulder_position)
+    return ArmFollower.for_patient(geometry_for_patient(PATIENT), PATIENT)
 
 
 @pytest.fixture(scope='module')

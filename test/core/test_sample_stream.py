@@ -35,9 +35,19 @@ def test_a_later_start_is_a_gap_of_the_missing_time():
 
 def test_an_earlier_start_is_an_overlap_unless_it_jumps_back_a_second_or_more():
     clock = _after_one_block(t0=5_000_000_000)
-    overlap = clock.check(5_000_000_000, DT)
-    assert (overlap.timing, overlap.gap_ns) == (BlockTiming.OVERLAP, -20 * DT)
+    overlap = clock.check(5_000_000_000 + 5 * DT, DT)
+    assert (overlap.timing, overlap.gap_ns) == (BlockTiming.OVERLAP, -15 * DT)
     assert clock.check(0, DT).timing is BlockTiming.RESTART
+
+
+def test_the_previous_block_sent_again_is_a_repeat_not_an_overlap():
+    clock = _after_one_block(t0=5_000_000_000)
+    repeat = clock.check(5_000_000_000, DT)
+    assert (repeat.timing, repeat.gap_ns) == (BlockTiming.REPEAT, -20 * DT)
+    clock.accept(5_000_000_000 + 20 * DT, DT, 20)          # the stream moved on: the old start overlaps
+    assert clock.check(5_000_000_000, DT).timing is BlockTiming.OVERLAP
+    clock.reset()
+    assert clock.check(5_000_000_000 + 20 * DT, DT).timing is BlockTiming.FIRST
 
 
 def test_reset_forgets_the_stream():
