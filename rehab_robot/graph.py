@@ -12,8 +12,12 @@ costs a few acknowledgements, not copies):
   controller that wants only the newest sample may subscribe best-effort, depth 1;
 * streams keep depth 10 (20 ms at 500 Hz): enough to ride out a scheduling hiccup, small enough
   that a slow reader never works through old data;
-* commands (/robot/joint_targets, /joint_commands) are VOLATILE depth 1: the newest command is the
-  only valid one, and a restarted node is never handed a stale one;
+* commands (/robot/joint_targets, /joint_commands) are VOLATILE depth 10: a restarted node is never
+  handed a stale one, and a stray message cannot push the real one out of the reader's queue
+  (readers pick by stamp);
+* in lockstep (sim time) the readers a step waits for queue LOCKSTEP_DEPTH deep (:meth:`QosSpec.reader`):
+  only one step's messages are in flight, so the depth costs nothing, and a burst of invalid messages
+  from another publisher cannot evict the valid one the step is waiting for;
 * /robot_description and /controller/status are TRANSIENT_LOCAL depth 1: a late joiner gets the URDF
   and the controller's current state (neither moves anything).
 
@@ -69,6 +73,10 @@ class QosSpec:
         """The rclpy ``QoSProfile`` for the publisher (its history is ``keep`` when set)."""
         return self.to_rclpy(depth=self.keep)
 
+    def reader(self, *, lockstep: bool):
+        """The rclpy ``QoSProfile`` for a reader: ``depth``, or LOCKSTEP_DEPTH deep in lockstep (sim time)."""
+        return self.to_rclpy(depth=LOCKSTEP_DEPTH if lockstep else None)
+
     def to_rclpy(self, *, depth: int | None = None):
         """The rclpy ``QoSProfile`` (optionally with another depth, e.g. a recorder's deeper queue)."""
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -86,6 +94,8 @@ class QosSpec:
         return f'{self.reliability.value}, {self.durability.value}, depth {self.depth}{kept}'
 
 
+#: Depth of a lockstep reader's queue [messages] (QosSpec.reader): 2 s of /joint_states at 500 Hz.
+LOCKSTEP_DEPTH = 1000
 STREAM_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
 #: Commands: volatile, so a restarted node is never handed a stale command. Depth 10, not 1: with depth 1
 #: one stray publisher's message overwrites the real command in a busy reader's queue (seen: a garbage

@@ -186,9 +186,15 @@ def test_invalid_messages_on_every_input_topic_move_nothing(injected, plain):
     reference = _wrist(plain[1])
     common = sorted(set(_wrist(monitor)) & set(reference))
     assert len(common) > 1000
-    deviation = max(float(np.abs(_wrist(monitor)[t] - reference[t]).max()) for t in common)
-    assert deviation <= 1e-9, f'the injected run deviates by {deviation * 1e3:.4f} mm'
+    deviations = [(float(np.abs(_wrist(monitor)[t] - reference[t]).max()), t) for t in common]
+    deviation = max(d for d, _ in deviations)
     log = lambda name: (Path(monitor.cfg.log_dir) / f'{name}.log').read_text()  # noqa: E731
+    if deviation > 1e-9:   # what the logs say about the lockstep (a lost message shows as a timeout)
+        first = next(t for d, t in deviations if d > 1e-9)
+        hints = [line for name in ('controller', 'sim_hardware', 'force_sensor_driver', 'human_robot_ik')
+                 for line in log(name).splitlines() if re.search('timeout|stepping with|waited|dropped', line)]
+        pytest.fail(f'the injected run deviates by {deviation * 1e3:.4f} mm, first at t = {first / 1e9:.3f} s; '
+                    'log lines: ' + '\n'.join(hints[:30]))
     assert 'dropped an invalid message' in log('controller')
     assert 'dropped' in log('sim_hardware')
 

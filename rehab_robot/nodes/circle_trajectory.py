@@ -184,6 +184,7 @@ class CircleTrajectory(RehabNode):
             self._first, self._stream = None, self._new_stream()
         if self._first is None:
             self._first = tick
+            self.get_logger().info(f'first tick at t = {tick * self._tick_ns / NS_PER_S:.3f} s (node clock)')
         self._last = tick
         try:
             sample = self._stream.sample(tick - self._first)

@@ -202,7 +202,7 @@ class ControllerNode(RehabNode):
         self.js_timeout = p['joint_state_timeout']
         self.lockstep_timeout = p['lockstep_timeout']
         self.command_subscribers = p['command_subscribers']
-        self.lockstep = bool(self.get_parameter('use_sim_time').value)
+        self.lockstep = self.sim_time
         patient = config.load_patient(p['patient_file'] or None)
         self.follower = ArmFollower.for_patient(config.geometry_for_patient(patient), patient) \
             if p['follow_arm'] else None
@@ -234,9 +234,11 @@ class ControllerNode(RehabNode):
 
         # Real time: the newest /joint_states and τ only. A controller late by a few periods must answer the
         # newest state, not work through a backlog (measured: depth 10 kept commands 20 ms behind at p50,
-        # 185 ms at p99, and the hold went unstable under that delay). Lockstep answers every state.
+        # 185 ms at p99, and the hold went unstable under that delay). Lockstep answers every state, from
+        # deep queues (graph.QosSpec.reader).
         newest = () if self.lockstep else (JOINT_STATES, INTERACTION)
-        qos = lambda name: TOPIC[name].qos.to_rclpy(depth=1 if name in newest else None)  # noqa: E731
+        qos = lambda name: (TOPIC[name].qos.to_rclpy(depth=1) if name in newest  # noqa: E731
+                            else self.reader_qos(TOPIC[name]))
         self._cmd_pub = self.create_publisher(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
                                               graph.JOINT_COMMANDS.qos.to_rclpy())
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,

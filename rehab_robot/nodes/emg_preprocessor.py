@@ -61,8 +61,6 @@ from .node_help import help_requested, usage
 from .rejection import describe_invalid
 from .runtime import ParamSpec, RehabNode, run_node
 
-#: /emg/raw queue depth in sim-time runs [blocks] (10 s at 100 blocks/s).
-LOCKSTEP_DEPTH = 1000
 NODE_NAME = 'emg_preprocessor'
 
 
@@ -164,9 +162,8 @@ class EmgPreprocessor(RehabNode):
         # Sim time (lockstep): nothing waits for this node in passive mode, so the simulator can run ahead;
         # a deep queue makes it lag instead of losing blocks (which would change the run). Real time: the
         # contract's depth — a late block is worth less than the next one.
-        lockstep = bool(self.get_parameter('use_sim_time').value)
         self.create_subscription(graph.EMG_RAW.msg_class(), graph.EMG_RAW.name, self._on_raw,
-                                 graph.EMG_RAW.qos.to_rclpy(depth=LOCKSTEP_DEPTH if lockstep else None))
+                                 self.reader_qos(graph.EMG_RAW))
         self.create_service(Trigger, '~/recalibrate', self._on_recalibrate)
         # Registered after declaring: rclpy runs on-set callbacks during declaration too.
         self.add_on_set_parameters_callback(self._check_change)

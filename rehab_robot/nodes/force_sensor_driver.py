@@ -138,9 +138,9 @@ class ForceSensorDriver(RehabNode):
         self.create_subscription(graph.ROBOT_DESCRIPTION.msg_class(), graph.ROBOT_DESCRIPTION.name,
                                  self._on_description, graph.ROBOT_DESCRIPTION.qos.to_rclpy())
         self.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name, self._on_joint_state,
-                                 graph.JOINT_STATES.qos.to_rclpy())
+                                 self.reader_qos(graph.JOINT_STATES))
         self.create_subscription(graph.FORCE_RAW.msg_class(), graph.FORCE_RAW.name, self._on_raw,
-                                 graph.FORCE_RAW.qos.to_rclpy())
+                                 self.reader_qos(graph.FORCE_RAW))
         self.create_service(Trigger, '~/tare', self._on_tare)
         self._publish_status(None)
 

@@ -99,7 +99,7 @@ class HumanRobotIk(RehabNode):
         self._pub = self.create_publisher(graph.ROBOT_JOINT_TARGETS.msg_class(), graph.ROBOT_JOINT_TARGETS.name,
                                           graph.ROBOT_JOINT_TARGETS.qos.to_rclpy())
         self.create_subscription(graph.HUMAN_ARM_POSE.msg_class(), graph.HUMAN_ARM_POSE.name, self._on_pose,
-                                 graph.HUMAN_ARM_POSE.qos.to_rclpy())
+                                 self.reader_qos(graph.HUMAN_ARM_POSE))
         self.get_logger().info(
             f'patient {self._patient.name!r} (upper arm {self._patient.upper_arm_length} m, forearm '
             f'{self._patient.forearm_length} m), robot d6 {self._geometry.d6} m, a7 {self._geometry.a7} m')

@@ -123,6 +123,15 @@ class RehabNode(Node):
         publisher.publish = counted
         return publisher
 
+    @property
+    def sim_time(self) -> bool:
+        """True when the node runs on /clock (``use_sim_time``): the lockstep graph."""
+        return bool(self.get_parameter('use_sim_time').value)
+
+    def reader_qos(self, spec):
+        """QoS for reading ``spec`` (a graph.TopicSpec): its contract depth, LOCKSTEP_DEPTH in sim time."""
+        return spec.qos.reader(lockstep=self.sim_time)
+
     def declare_params(self, specs: tuple[ParamSpec, ...] | list[ParamSpec]) -> dict[str, Value]:
         """Declare and validate ``specs``; returns their start values. ConfigurationError names a bad one.
 

@@ -159,10 +159,12 @@ class SimHardware(RehabNode):
         self._pub_clock = pub(graph.CLOCK) if s.lockstep else None
         self._pub_description = pub(graph.ROBOT_DESCRIPTION)
         self._pub_description.publish(robot_description_msg(self._plant.robot_description))
+        # Its own clock, not use_sim_time: lockstep is its setting.
+        reader = lambda t: t.qos.reader(lockstep=s.lockstep)  # noqa: E731
         self.create_subscription(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name, self._on_command,
-                                 qos[graph.JOINT_COMMANDS.name])
+                                 reader(graph.JOINT_COMMANDS))
         self.create_subscription(graph.HUMAN_ARM_POSE.msg_class(), graph.HUMAN_ARM_POSE.name, self._on_arm_pose,
-                                 qos[graph.HUMAN_ARM_POSE.name])
+                                 reader(graph.HUMAN_ARM_POSE))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._tick = 0                      # index of the tick in progress
         self._applied = ZERO                # torque of the tick's first step

@@ -194,7 +194,11 @@ def test_help_prints_usage_without_starting_ros():
     assert 'controller up' not in out.stdout + out.stderr
 
 
-def test_each_joint_state_is_answered_once_with_its_stamp(ros_graph):
+def test_each_command_answers_one_joint_state_with_its_stamp_once_and_in_order(ros_graph):
+    """Real time: the controller answers the newest /joint_states (depth 1), so on a loaded machine it may
+    skip one that a newer one overtook (CI saw 1 of 299) — but it never invents a stamp, never answers one
+    twice, never goes back in time, and answers nearly all. (Lockstep, where every state is answered, is
+    the test of lockstep answers below.)"""
     start_graph(ros_graph)
     probe = Probe(ros_graph, streams=(graph.JOINT_STATES, graph.JOINT_COMMANDS))
     probe.wait_status(lambda s: s.level == 0 and s.values['mode'] == 'passive', START_TIMEOUT, 'passive mode')
@@ -206,9 +210,15 @@ def test_each_joint_state_is_answered_once_with_its_stamp(ros_graph):
     # From the first answer the test side saw to the last: the answers of the last few are still in flight.
     asked = [t for t in (convert.stamp_to_ns(s.header.stamp) for s in states) if min(answered) <= t <= max(answered)]
     assert len(asked) >= 250, (len(asked), len(states), len(commands))
-    unanswered = [t for t in asked if answered[t] == 0]
-    assert not unanswered, f'{len(unanswered)} of {len(asked)} /joint_states got no command: {unanswered[:5]}'
+    sent = {convert.stamp_to_ns(s.header.stamp) for s in states}
+    invented = sorted(t for t in answered if t >= min(sent) and t not in sent)   # (earlier ones: before record())
+    assert not invented, f'commands with stamps no /joint_states had: {invented[:5]}'
     assert max(answered.values()) == 1, 'a /joint_states was answered more than once'
+    order = [convert.stamp_to_ns(c.header.stamp) for c in commands]
+    assert order == sorted(order), 'an answer went back in time'
+    unanswered = [t for t in asked if answered[t] == 0]
+    # A floor against a controller that drops states wholesale; how many it skips is the benchmark's figure.
+    assert len(unanswered) <= len(asked) // 10, f'{len(unanswered)} of {len(asked)} /joint_states got no command'
     assert all(list(c.name) == list(JOINT_NAMES) and len(c.effort) == 9 for c in commands)
     assert all(np.all(np.isfinite(c.effort)) for c in commands)
 
