@@ -46,6 +46,7 @@ class SessionConfig:
     intent: str = 'following'
     strength: float = -1.0              # −1: the patient profile's
     emg_trigger: bool = True
+    fifo: bool = False                  # real time: SCHED_FIFO for the nodes (REALTIME_PRIORITY)
     calibration_seconds: float = 2.0    # [s of graph time]
     domain_id: int = 0
     connect_timeout: float = 60.0       # [s wall]
@@ -134,6 +135,13 @@ LOCKSTEP_INPUT_TIMEOUT = 5.0
 #: Python node (imports) or another user's job can starve them that long on 2 cores.
 REALTIME_NICE = -10
 REALTIME_LOOP = ('sim_hardware', 'force_sensor_driver', 'controller')
+#: Real time: SCHED_FIFO at these priorities (nodes/scheduling.py; where the kernel refuses, the nice
+#: value above is what is left). The simulator is the hardware: highest; the controller answers its
+#: states; the force driver's τ may be one tick old without harm; then the controller's 100 Hz inputs
+#: (triggers, targets: with the loop under FIFO, a normal-priority EMG node was starved past the
+#: 100 ms trigger timeout). The recorder stays on the normal scheduler: its deep queues absorb delay.
+REALTIME_PRIORITY = {'sim_hardware': 80, 'controller': 75, 'force_sensor_driver': 70, 'emg_preprocessor': 65,
+                     'human_robot_ik': 60, 'circle_trajectory': 60}
 LOCKSTEP_COMMAND_TIMEOUT = 10.0
 
 
@@ -196,6 +204,9 @@ def node_specs(cfg: SessionConfig, bag_path: Path | None) -> list[NodeSpec]:
         specs.append(NodeSpec(executable=RECORDER, params={**common, 'bag_path': str(bag_path)}))
     if not sim_time:
         specs = [replace(s, nice=REALTIME_NICE) if s.node_name in REALTIME_LOOP else s for s in specs]
+        if cfg.fifo:
+            specs = [replace(s, params={**s.params, 'realtime_priority': REALTIME_PRIORITY[s.node_name]})
+                     if s.node_name in REALTIME_PRIORITY else s for s in specs]
     return specs
 
 

@@ -18,6 +18,8 @@ def add_arguments(parser) -> None:
     parser.add_argument('--intent', default='following', help='simulated patient intent (relaxed, following, …)')
     parser.add_argument('--strength', type=float, default=-1.0, help='patient strength 0..1 (−1: profile)')
     parser.add_argument('--no-trigger', action='store_true', help='run active mode with the EMG trigger off')
+    parser.add_argument('--fifo', action='store_true',
+                        help='real time: run the nodes under SCHED_FIFO (needs CAP_SYS_NICE; see README)')
     parser.add_argument('--domain-id', type=int, default=None, help='ROS_DOMAIN_ID (default: environment or 0)')
     parser.add_argument('--log-dir', default=None, help='write each node’s output to DIR/<node>.log')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
@@ -30,6 +32,7 @@ def run(args) -> int:
         cfg = SessionConfig(mode=args.mode, task=args.task, laps=args.laps, period=args.period,
                             patient_file=args.patient, clock=args.clock, record_dir=args.record, seed=args.seed,
                             intent=args.intent, strength=args.strength, emg_trigger=not args.no_trigger,
+                            fifo=args.fifo,
                             domain_id=default_domain_id() if args.domain_id is None else args.domain_id,
                             log_dir=args.log_dir, quiet=args.quiet)
     except ValueError as exc:

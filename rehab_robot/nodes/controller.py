@@ -41,7 +41,7 @@ import math
 import sys
 import time
 from collections import Counter, deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -180,6 +180,11 @@ class Stream:
     def add(self, sample: Sample) -> None:
         self._items.append(sample)
 
+    def heard_again(self, received: float) -> None:
+        """The newest sample came again (a repeat): its publisher is alive and it is still current, so its
+        age [s wall] counts from now (a simulator holding at t = 0 re-sends its first messages)."""
+        self._items[-1] = replace(self._items[-1], received=received)
+
     def at_or_before(self, t_ns: int) -> Sample | None:
         """The newest sample stamped ≤ t (None if every sample is later or there is none)."""
         for sample in reversed(self._items):
@@ -200,6 +205,7 @@ class ControllerNode(RehabNode):
         self.emg_trigger = p['emg_trigger']
         self.calibration_ns = round(p['calibration_seconds'] * NS)
         self.js_timeout = p['joint_state_timeout']
+        self.interaction_timeout = p['interaction_timeout']
         self.lockstep_timeout = p['lockstep_timeout']
         self.command_subscribers = p['command_subscribers']
         self.lockstep = self.sim_time
@@ -325,7 +331,9 @@ class ControllerNode(RehabNode):
             value = parse(msg)
             last = self.streams[name].latest
             if last is not None and stamp_ns == last.stamp_ns and _same(value, last.value):
-                return   # a repeat (lockstep start: the graph re-sends its first messages for late joiners)
+                # a repeat (the start: the graph re-sends its first messages for late joiners)
+                self.streams[name].heard_again(now)
+                return
             if last is not None and not stamp_ns > last.stamp_ns:
                 raise InvalidInput('header.stamp', stamp_ns, f'not after the previous message ({last.stamp_ns} ns)')
         except InvalidInput as exc:
@@ -403,6 +411,19 @@ class ControllerNode(RehabNode):
             self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
             self._update_status()
             return
+        if self.answered == 0 and not self.lockstep and now - self.streams[INTERACTION].latest.received > \
+                self.interaction_timeout:
+            # Real time: the loop starts on fresh inputs. A τ from before a start-up pause (the graph
+            # discovering itself; seen: 59 ms) would latch stale_interaction at the first step; the
+            # simulator repeats its first state until it is answered, so the next one is answered.
+            self._update_status()
+            return
+        if self.answered == 0 and not self.lockstep:
+            # Real time: the calibration window starts with the loop, not with the first state heard — a
+            # simulator holding at t = 0 until this answer stamped that state seconds ago (seen: 2.5 s,
+            # and passive mode started without any rest), while the other nodes calibrate on the data
+            # that comes after it. Stamps are the system clock here, as is the node clock.
+            self._first_js_ns = max(self._first_js_ns, self.get_clock().now().nanoseconds)
         self._maybe_start_mode(js.stamp_ns, now)
         dt = defaults.CONTROL_PERIOD
         if self._last_step_ns is not None and js.stamp_ns > self._last_step_ns:

@@ -364,7 +364,7 @@ def main(args: list[str] | None = None) -> int:
     if help_requested(sys.argv[1:] if args is None else args):
         print(usage(NODE_NAME, __doc__, PARAMS), end='')
         return 0
-    return run_node(EmgPreprocessor, args)
+    return run_node(EmgPreprocessor, args, executor='events')
 
 
 if __name__ == '__main__':

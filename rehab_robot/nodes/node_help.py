@@ -22,7 +22,8 @@ def usage(executable: str, doc: str, specs) -> str:
     """The help text: command line, the module docstring, one line per ParamSpec."""
     lines = [f'usage: {executable} [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] '
              '[-r __node:=NAME] ...]', '', inspect.cleandoc(doc or ''), '', 'parameters:']
-    for s in specs:
+    from .runtime import COMMON_PARAMS
+    for s in (*specs, *COMMON_PARAMS):
         bounds = f' [{s.lo}, {s.hi}]' if s.lo is not None or s.hi is not None else ''
         choices = f' one of {", ".join(s.choices)}' if s.choices else ''
         ro = ' (read-only)' if s.read_only else ''

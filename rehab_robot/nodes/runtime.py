@@ -34,6 +34,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.errors import ConfigurationError, InvalidInput
+from .scheduling import MAX_PRIORITY, set_fifo_priority
 
 EXIT_OK = 0
 #: The log line a node writes at close with its publish counts: this prefix, then JSON {topic: count}.
@@ -97,6 +98,14 @@ class ParamSpec:
         return desc
 
 
+#: Parameters every node has (declared by RehabNode itself; `<node> --help` lists them too).
+COMMON_PARAMS = (
+    ParamSpec(name='realtime_priority', default=0, lo=0, hi=MAX_PRIORITY, read_only=True,
+              description='SCHED_FIFO priority of the whole process (1-99; 0: normal scheduler). The session '
+                          'sets it for the loop\'s nodes in real time (nodes/scheduling.py)'),
+)
+
+
 class RehabNode(Node):
     """An rclpy Node with validated parameters, throttled warnings and a ``close()`` hook."""
 
@@ -106,6 +115,16 @@ class RehabNode(Node):
         self._specs: dict[str, ParamSpec] = {}
         self._throttle: dict[str, tuple[float, int]] = {}
         self.add_on_set_parameters_callback(self._validate_changes)
+        self.realtime_priority = int(self.declare_params(COMMON_PARAMS)['realtime_priority'])
+
+    def apply_scheduling(self) -> None:
+        """Switch the process to SCHED_FIFO when ``realtime_priority`` > 0 (a warning if the kernel refuses)."""
+        why = set_fifo_priority(self.realtime_priority)
+        if why:
+            self.get_logger().warning(f'realtime_priority {self.realtime_priority}: {why}; '
+                                      'running on the normal scheduler')
+        elif self.realtime_priority:
+            self.get_logger().info(f'SCHED_FIFO priority {self.realtime_priority} on every thread')
 
     def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
         """rclpy's publisher, counting what it publishes (``published``, one log line at close): the
@@ -307,6 +326,7 @@ def _build(factory: Callable[..., RehabNode], context) -> RehabNode:
         raise ConfigurationError(unknown[0], given, f'given to node {name} but not one of its parameters '
                                                    '(misspelt?)')
     if isinstance(node, RehabNode):
+        node.apply_scheduling()
         node.start()
     return node
 

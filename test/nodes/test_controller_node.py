@@ -413,3 +413,15 @@ def test_lockstep_answers_only_once_the_interaction_torque_of_that_instant_is_in
     probe.wait_status(lambda s: s.values['lockstep_timeouts'] == '1', 5, 'the lockstep timeout counted')
     assert 'without interaction' in ctl.output()
     assert ctl.stop(signal.SIGTERM, timeout=2.0) == 0, ctl.output()
+
+
+def test_a_repeated_input_counts_as_heard_now_with_its_stamp_and_value_kept():
+    """A simulator holding at t = 0 re-sends its first messages until it is answered; the repeats say the
+    input's node is alive, so the input's age (the watchdog's, the first command's freshness check)
+    counts from the latest repeat — never a new stamp or value."""
+    from rehab_robot.nodes.controller import Sample, Stream
+    stream = Stream()
+    stream.add(Sample(5, 'tau at 5', received=1.0))
+    stream.heard_again(2.5)
+    assert stream.latest == Sample(5, 'tau at 5', received=2.5)
+    assert stream.at_or_before(5) is stream.latest
