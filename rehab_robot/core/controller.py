@@ -33,6 +33,7 @@ from .joint_range import JointRange
 from .joint_vector import N_JOINTS, check_dt, joint_vector
 from .modes import Mode, ModeConfig, ModeSwitch
 from .computed_torque import ComputedTorque, DriveModel, InverseDynamics
+from .inertia_coupling import InertiaCoupling, MassMatrix
 from .pid import JointPid, PidGains, faster
 from .safe_hold import HoldConfig, hold_torque
 from .target_trajectory import Setpoint, TargetTrajectory, TrajectoryConfig
@@ -69,6 +70,9 @@ class ControllerConfig:
     passive_bandwidth_factor: tuple[float, ...] | float = defaults.PASSIVE_BANDWIDTH_FACTOR
     trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
     drives: DriveModel = field(default_factory=DriveModel)
+    #: [kg | kg·m²] the inertia ``pid``'s gains were placed for; with a mass matrix the feedback is
+    #: applied through C(q) = M(q)·diag(1/J) (inertia_coupling.py)
+    pid_inertia: tuple[float, ...] = defaults.JOINT_INERTIA
 
     def __post_init__(self) -> None:
         f = np.broadcast_to(np.asarray(self.passive_bandwidth_factor, dtype=float), (N_JOINTS,))
@@ -132,9 +136,12 @@ class Controller:
     """Composition of PID, impedance, mode switch, safety and safe hold. Starts in HOLD."""
 
     def __init__(self, config: ControllerConfig | None = None, gravity: GravityModel | None = None,
-                 dynamics: InverseDynamics | None = None, follower: ArmFollower | None = None):
+                 dynamics: InverseDynamics | None = None, follower: ArmFollower | None = None,
+                 mass_matrix: MassMatrix | None = None):
         """``gravity`` g(q) and ``dynamics`` (q, v, a) → τ (e.g. ExoModel.gravity_torque and
         .inverse_dynamics); without ``dynamics`` passive mode has no computed-torque feed-forward.
+        ``mass_matrix`` M(q) (ExoModel.mass_matrix): the PID and the hold act through C(q) = M(q)·J⁻¹
+        (inertia_coupling.py); without it each joint's torque is its own PID's.
         ``follower``: active mode's redundancy resolution (arm_follower.py; None: the joints no
         movement gates hold their targets)."""
         self.config = config or ControllerConfig()
@@ -145,6 +152,8 @@ class Controller:
         self._passive_gains = False
         self.trajectory = TargetTrajectory(cfg.trajectory)
         self.computed_torque = None if dynamics is None else ComputedTorque(dynamics, cfg.drives)
+        self.coupling = (None if mass_matrix is None else
+                         InertiaCoupling(mass_matrix, placed_inertia=cfg.pid_inertia, armature=cfg.drives.armature))
         self.modes = ModeSwitch(cfg.modes, GatedImpedanceTarget(cfg.impedance, cfg.joint_range), follower)
         self.latch = ProtectiveStop()
         self.saturation = TorqueSaturationMonitor(cfg.safety)
@@ -184,7 +193,7 @@ class Controller:
         g = self._gravity(valid.q)
         self.modes.reset(valid.q)
         self.pid.reset(valid.q, setpoint=valid.q, output=self._last_torque, feedforward=g + valid.feedforward,
-                       velocity=valid.qd)
+                       velocity=valid.qd, coupling=self._coupling(valid.q))
         self.saturation.reset()
         self._invalid = 0
 
@@ -227,7 +236,7 @@ class Controller:
                 feedforward = feedforward + self.computed_torque.feedforward(valid.q, desired.velocity,
                                                                              desired.acceleration)
         pid = self.pid.step(setpoint, valid.q, valid.dt, feedforward=feedforward, velocity=valid.qd,
-                            setpoint_velocity=setpoint_velocity)
+                            setpoint_velocity=setpoint_velocity, coupling=self._coupling(valid.q))
         if self._trip(self.saturation.update(pid.demand, self._effort, valid.dt), valid.q):
             return self._hold(valid, g, blind=False)
         self._last_torque = pid.torque
@@ -270,10 +279,13 @@ class Controller:
         if self._hold_pose is None:
             self._hold_pose = valid.q.copy()
         torque = hold_torque(self.config.hold, hold_pose=self._hold_pose, q=valid.q, qd=valid.qd, gravity=g,
-                             feedback=not blind)
+                             feedback=not blind, coupling=None if blind else self._coupling(valid.q))
         self._last_torque = torque
         return ControllerOutput(torque=torque, mode=self.modes.mode, status=Status.STOPPED,
                                 stop=self.latch.violation)
+
+    def _coupling(self, q: np.ndarray) -> np.ndarray | None:
+        return None if self.coupling is None else self.coupling(q)
 
     def _gravity(self, q: np.ndarray) -> np.ndarray:
         return joint_vector('gravity(q)', self.gravity(q))

@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import control_defaults as defaults
-from .errors import ConfigurationError
+from .errors import ConfigurationError, InvalidInput
 from .joint_vector import N_JOINTS, check_dt, joint_vector
 
 
@@ -97,6 +97,13 @@ class PidGains:
         return np.asarray(self.output_limit if self.integrator_limit is None else self.integrator_limit, dtype=float)
 
 
+def _coupling(c) -> np.ndarray:
+    m = np.asarray(c, dtype=float)
+    if m.shape != (N_JOINTS, N_JOINTS) or not np.all(np.isfinite(m)):
+        raise InvalidInput('coupling', m.shape, f'must be a finite {N_JOINTS}×{N_JOINTS} matrix')
+    return m
+
+
 @dataclass(frozen=True, kw_only=True)
 class PidOutput:
     """One PID step: the saturated torque [N | N·m], the demand before saturation, and which joints saturated."""
@@ -136,13 +143,14 @@ class JointPid:
     def initialised(self) -> bool:
         return self._y_prev is not None
 
-    def reset(self, measurement, *, setpoint=None, output=None, feedforward=None, velocity=None) -> None:
+    def reset(self, measurement, *, setpoint=None, output=None, feedforward=None, velocity=None,
+              coupling=None) -> None:
         """Start (or restart) from ``measurement`` [m | rad].
 
         Without ``output`` the integrator is zeroed. With ``output`` [N·m] (the torque currently
         applied, e.g. by the previous controller), the integrator is set so that a step with this
         setpoint, measurement, velocity and feed-forward returns that torque (bumpless transfer),
-        as far as the integrator limit allows.
+        as far as the integrator limit allows. ``coupling``: the C(q) the next step will use (``step``).
         """
         y = joint_vector('measurement', measurement)
         v = np.zeros(N_JOINTS) if velocity is None else joint_vector('velocity', velocity)
@@ -153,20 +161,24 @@ class JointPid:
             u = joint_vector('output', output)
             r = y if setpoint is None else joint_vector('setpoint', setpoint)
             ff = np.zeros(N_JOINTS) if feedforward is None else joint_vector('feedforward', feedforward)
-            wanted = u - self._kp * (r - y) + self._kd * v - ff
+            feedback = u - ff if coupling is None else np.linalg.solve(_coupling(coupling), u - ff)
+            wanted = feedback - self._kp * (r - y) + self._kd * v
             self.integral = np.clip(wanted, -self._i_max, self._i_max)
 
     def step(self, setpoint, measurement, dt: float, *, feedforward=None, velocity=None,
-             setpoint_velocity=None) -> PidOutput:
+             setpoint_velocity=None, coupling=None) -> PidOutput:
         """One control period: torque [N | N·m] from setpoint and measurement [m | rad] after ``dt`` [s].
 
         ``velocity`` [m/s | rad/s] is the measured joint velocity (used instead of differencing
         the measurement when given). ``setpoint_velocity`` [m/s | rad/s], when the setpoint moves
         along a known trajectory, makes the derivative act on the velocity error, D = K_d·(ṙ − v_f):
         derivative on measurement alone would drag a tracked motion by T_d·ṙ. Raises InvalidInput
-        for dt ≤ 0, NaN or wrong sizes, without changing the controller's state.
+        for dt ≤ 0, NaN or wrong sizes, without changing the controller's state. ``coupling`` C (9×9,
+        inertia_coupling.InertiaCoupling): the feedback is applied as C·(P + I + D) — computed-torque
+        control, each joint's loop then the one its gains were placed for; None: C = identity.
         """
         dt = check_dt(dt)
+        c = None if coupling is None else _coupling(coupling)
         r = joint_vector('setpoint', setpoint)
         y = joint_vector('measurement', measurement)
         ff = np.zeros(N_JOINTS) if feedforward is None else joint_vector('feedforward', feedforward)
@@ -179,14 +191,15 @@ class JointPid:
         self._y_prev = y
 
         error = r - y
-        fixed = self._kp * error - self._kd * self._v_filtered + ff
+        fixed = self._kp * error - self._kd * self._v_filtered
         if r_dot is not None:
             fixed = fixed + self._kd * r_dot
+        out = (lambda fb: fb + ff) if c is None else (lambda fb: c @ fb + ff)  # noqa: E731
         candidate = self.integral + self._ki * error * dt
-        demand = fixed + candidate
+        demand = out(fixed + candidate)
         # Conditional integration: freeze the integrator while saturated and the error pushes further out.
         winding_up = (np.abs(demand) > self._u_max) & (np.sign(error * self._ki) == np.sign(demand))
         self.integral = np.clip(np.where(winding_up, self.integral, candidate), -self._i_max, self._i_max)
-        demand = fixed + self.integral
+        demand = out(fixed + self.integral)
         torque = np.clip(demand, -self._u_max, self._u_max)
         return PidOutput(torque=torque, demand=demand, saturated=np.abs(demand) > self._u_max)

@@ -41,11 +41,16 @@ class HoldConfig:
 
 
 def hold_torque(config: HoldConfig, *, hold_pose: np.ndarray, q: np.ndarray, qd: np.ndarray,
-                gravity: np.ndarray, feedback: bool = True) -> np.ndarray:
-    """The safe-hold torque [N | N·m] at joint state q [m | rad], q̇ [m/s | rad/s], gravity torque g(q)."""
+                gravity: np.ndarray, feedback: bool = True, coupling: np.ndarray | None = None) -> np.ndarray:
+    """The safe-hold torque [N | N·m] at joint state q [m | rad], q̇ [m/s | rad/s], gravity torque g(q).
+
+    ``coupling`` C(q) (inertia_coupling.py): the PD acts as C·PD, like the PID, so the hold's damping
+    does not ring the coupled joints under command delay."""
     effort = np.asarray(config.effort_limit)
     if not feedback:
         return np.clip(gravity, -effort, effort)
     limit = np.asarray(config.torque_limit)
     pd = np.asarray(config.stiffness) * (hold_pose - q) - np.asarray(config.damping) * qd
+    if coupling is not None:
+        pd = np.asarray(coupling) @ pd
     return np.clip(np.clip(pd, -limit, limit) + gravity, -effort, effort)

@@ -372,7 +372,7 @@ class ControllerNode(RehabNode):
             return
         self.model, self._urdf = model, msg.data
         self.controller = Controller(self.config, gravity=model.gravity_torque, dynamics=model.inverse_dynamics,
-                                     follower=self.follower)
+                                     follower=self.follower, mass_matrix=model.mass_matrix)
         self.get_logger().info(f'model from /robot_description ({model.n} joints): gravity compensation on')
         self._update_status()
         if self.lockstep:

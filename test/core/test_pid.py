@@ -199,24 +199,32 @@ def test_set_gains_keeps_the_integrator_so_the_output_does_not_jump_at_zero_erro
     np.testing.assert_allclose(pid.step(y, y, 0.002).torque, held, rtol=1e-9, atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason='known defect (README, real time): the default gains, placed on the mass '
-                                       "matrix's diagonal, leave ~2.4 ms; softer joint-2-4 gains (placed for 1.0, "
-                                       '0.4, 0.25 kg·m²) leave 8 ms but do not settle a step on the rigid-body '
-                                       'model within 10 s: the retune needs an inertia-aware (coupled) design')
-def test_default_gains_leave_the_coupled_robot_8_ms_of_command_delay():
-    """The joints' PIDs act on one coupled robot: its fastest damping mode is max eig(M(q)⁻¹·K_d) [1/s]
-    (M with the drives' rotor inertia). A PD loop with a dead time τ loses its phase margin at
-    rate·τ = π/2, so 200 1/s leaves ~7.9 ms — real time here delays commands by 0.5-15 ms. The gains
-    placed on the mass matrix's diagonal gave 650 1/s (2.4 ms) and rang into joint-speed stops."""
-    from rehab_robot import config
-    from rehab_robot.core.exo_model import ExoModel
-    model = ExoModel.from_geometry(config.geometry_for_patient(config.load_patient(None)))
-    _, _, kd = pole_placement_gains(defaults.JOINT_INERTIA, defaults.JOINT_BANDWIDTH)
-    rng = np.random.default_rng(0)
-    lo = np.array([1.0, -1.0, -1.5, -2.6, -2.0, -0.5, 0.6, -0.3, -0.3])     # the circle task's range and more
-    hi = np.array([1.2, 1.0, 1.5, -1.6, -0.8, 0.5, 1.9, 0.3, 0.3])
-    worst = 0.0
-    for _ in range(200):
-        m = np.asarray(model.mass_matrix(lo + (hi - lo) * rng.random(9))) + np.diag(defaults.DRIVE_ARMATURE)
-        worst = max(worst, float(np.linalg.eigvals(np.linalg.solve(m, np.diag(kd))).real.max()))
-    assert worst <= 200.0, f'fastest coupled damping mode {worst:.0f} 1/s: unstable beyond {1e3 * np.pi / 2 / worst:.1f} ms'
+
+def test_coupling_maps_the_feedback_and_not_the_feedforward():
+    c = np.eye(N) + 0.1 * np.ones((N, N))
+    plain, coupled = (JointPid(PidGains(output_limit=(1e9,) * N)) for _ in range(2))
+    for pid in (plain, coupled):
+        pid.reset(np.zeros(N))
+    r, ff = np.full(N, 1e-3), np.arange(N, dtype=float)
+    u = plain.step(r, np.zeros(N), DT).torque
+    got = coupled.step(r, np.zeros(N), DT, feedforward=ff, coupling=c).torque
+    np.testing.assert_allclose(got, c @ u + ff)
+
+
+def test_bumpless_reset_with_coupling_returns_the_given_torque():
+    c = np.eye(N) + 0.05 * np.ones((N, N))
+    pid = JointPid(PidGains())
+    q, u, ff = np.full(N, 0.2), np.linspace(-3.0, 3.0, N), np.full(N, 0.5)
+    pid.reset(q, setpoint=q, output=u, feedforward=ff, coupling=c)
+    out = pid.step(q, q, DT, feedforward=ff, coupling=c)
+    np.testing.assert_allclose(out.torque, u, atol=1e-6)
+
+
+@pytest.mark.parametrize('bad', [np.eye(3), np.full((N, N), np.nan)])
+def test_a_malformed_coupling_is_refused_without_changing_the_state(bad):
+    pid = JointPid(PidGains())
+    pid.reset(np.zeros(N))
+    before = pid.integral.copy()
+    with pytest.raises(InvalidInput, match='coupling'):
+        pid.step(np.full(N, 0.1), np.zeros(N), DT, coupling=bad)
+    np.testing.assert_array_equal(pid.integral, before)

@@ -31,3 +31,16 @@ def test_blind_hold_is_gravity_compensation_only():
     g = np.linspace(-5, 5, N)
     torque = hold_torque(HoldConfig(), hold_pose=q + 0.3, q=q, qd=np.ones(N), gravity=g, feedback=False)
     assert np.allclose(torque, g)
+
+
+def test_the_hold_feedback_goes_through_the_coupling_before_its_limit():
+    cfg = HoldConfig()
+    q, hold = home_q(), home_q() + 0.01
+    qd, g = np.full(9, 0.02), np.zeros(9)
+    c = np.eye(9) + 0.2 * np.ones((9, 9))
+    pd = np.asarray(cfg.stiffness) * (hold - q) - np.asarray(cfg.damping) * qd
+    expected = np.clip(np.clip(c @ pd, -np.asarray(cfg.torque_limit), cfg.torque_limit), -np.asarray(cfg.effort_limit),
+                       cfg.effort_limit)
+    got = hold_torque(cfg, hold_pose=hold, q=q, qd=qd, gravity=g, coupling=c)
+    np.testing.assert_allclose(got, expected)
+    assert not np.allclose(got, hold_torque(cfg, hold_pose=hold, q=q, qd=qd, gravity=g))
