@@ -263,8 +263,9 @@ def test_replaying_the_bag_reproduces_its_joint_trajectory(recorded, tmp_path):
 
 
 # --- real time: the simulator killed mid-session -----------------------------------------------------
-@pytest.mark.xfail(strict=False, reason='seen: real-time passive sessions on the loaded 2-core machine latch a '
-                                        'joint-speed stop before the kill, so there is no running graph to kill (README)')
+@pytest.mark.xfail(strict=False, reason='seen: real-time sessions on the loaded 2-core machine often latch a '
+                                        'stale-input stop (a > 50 ms scheduling gap) before the kill, so there is no '
+                                        'running graph to kill (README); the joint-speed stops are gone')
 def test_killing_sim_hardware_stops_the_controller_within_100_ms_and_ends_the_session_safely(tmp_path):
     killed = {}
 

@@ -26,10 +26,14 @@ CONTROL_PERIOD = 0.002
 #: The wrist joints assume 0.02 kg·m² of actuator (reflected rotor) inertia and hand, which the
 #: URDF lacks. Only used to place the PID poles; gains stay stable for 2× errors either way.
 JOINT_INERTIA = (15.0, 3.0, 1.5, 0.8, 0.6, 0.1, 0.12, 0.02, 0.02)
-#: Closed-loop bandwidth [rad/s] per joint: 1.5 Hz for the carriage (joints 1-4), 2 Hz for the
+#: Closed-loop bandwidth [rad/s] per joint: 2 Hz for the carriage (joints 1-4), 2.5 Hz for the
 #: arm and wrist. Rehabilitation needs compliance more than precision (paper §IV.A): low gains keep
-#: the robot soft against the patient and well below the 500 Hz loop's limit.
-JOINT_BANDWIDTH = (2 * math.pi * 1.5,) * 4 + (2 * math.pi * 2.0,) * 5
+#: the robot soft against the patient. With the inertia coupling (inertia_coupling.py) every mode of
+#: the coupled robot damps at 3ω ≤ 47 1/s and a step settles with 8 ms of command delay (10 ms does
+#: not: test_inertia_coupling). Measured (lockstep, the tests' sessions): 1.5 / 2 Hz, coupled — the
+#: relaxed patient's hold drifted 0.9-1.3 mm (the issue's bound is 1 mm); 2 / 2.5 Hz — 0.64 mm, and
+#: the passive circle 3.19 mm true / 0.69 mm measured; 2 / 3 Hz held 0.39 mm but lost the 8 ms.
+JOINT_BANDWIDTH = (2 * math.pi * 2.0,) * 4 + (2 * math.pi * 2.5,) * 5
 #: Passive mode's PID bandwidth per joint as a multiple of JOINT_BANDWIDTH (pid.faster). Measured on
 #: the closed loop (plant + straps + following patient, 8 s circle, lockstep, with the computed-torque
 #: feed-forward): factor 2 on joints 1-5 and 7 brings the robot's own wrist error from 1.5 to 0.5 mm

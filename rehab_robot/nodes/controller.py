@@ -565,7 +565,10 @@ class ControllerNode(RehabNode):
     def _check_joint_state_age(self, now: float) -> None:
         """Latch the core's stop when /joint_states went stale or lost its publisher."""
         c, js = self.controller, self.joint_state
-        if js is None or not self._armed_ready() or c.stopped:
+        if js is None or not self._armed_ready() or c.stopped or self.answered == 0:
+            # (Before the first answer nothing is controlled yet — the robot is on its brakes — and the
+            # nodes are busy building their models from the URDF: seen, a 59 ms silence latched a stop
+            # before the loop had started. The first answer itself needs fresh inputs.)
             return
         age = 0.0 if self.pending else now - js.received   # lockstep: the plant is waiting for us
         present = self._present[JOINT_STATES]

@@ -33,6 +33,7 @@ Clocks (``clock_mode``):
 """
 from __future__ import annotations
 
+import json
 import sys
 import time
 from collections import deque
@@ -47,12 +48,15 @@ from ..convert import (SampleBlock, arm_pose_from_msg, arm_pose_msg, block_msg, 
                        joint_state_msg, robot_description_msg, stamp_to_ns, with_stamp_ns)
 from ..core.errors import ConfigurationError, InvalidInput
 from ..core.lockstep import InputRequirement, missing_inputs
+from ..core.loop_timing import LoopTiming
 from ..core.patient import Intent, PatientParams
 from ..core.plant import EmgParams, Plant, PlantParams
 from ..core.tick_schedule import TickSchedule
-from .runtime import ParamSpec, RehabNode, run_node
+from .runtime import COMMON_PARAMS, ParamSpec, RehabNode, run_node
 
 NODE_NAME = 'sim_hardware'
+#: Real time: the log line at close with the loop's timing as this robot saw it (core.loop_timing), then JSON.
+LOOP_TIMING_PREFIX = 'loop timing: '
 STEP_NS = 1_000_000                 # the plant's 1 kHz step [ns]
 SIM_PERIOD_NS = 10_000_000          # /clock and /sim/human_pose every 10 ms of sim time
 TARGET_INPUT = InputRequirement(name='arm_pose', period_ns=10_000_000)   # circle_trajectory, 100 Hz
@@ -191,6 +195,7 @@ class SimHardware(RehabNode):
         else:
             self._offset_ns = None          # node clock at the first tick
             self._schedule: TickSchedule | None = None
+            self._timing = LoopTiming(period=s.tick_ns / 1e9)
             self.create_timer(s.tick_ns / 1e9, self._on_timer, clock=steady)
         self.get_logger().info(
             f'{"lockstep" if s.lockstep else "realtime"}: plant at 1 kHz, /joint_states every {s.tick_ns / 1e6:g} ms, '
@@ -218,6 +223,8 @@ class SimHardware(RehabNode):
             publisher.publish(msg)
         self._publish_emg(sample, t_ns)
         self._last_stamp = stamp
+        if not self.s.lockstep:
+            self._timing.state_published(stamp, time.monotonic())
         if self._tick == 0:
             self._first = sent
         self._awaiting, self._published_at = stamp, time.monotonic()
@@ -377,6 +384,7 @@ class SimHardware(RehabNode):
             return
         if not self.s.lockstep:
             self._command, self._command_at, self._command_stamp = effort, time.monotonic(), stamp
+            self._timing.command_received(stamp, self._command_at)
             return
         if stamp != self._awaiting:
             if self._awaiting is not None and stamp > self._awaiting:
@@ -410,13 +418,15 @@ class SimHardware(RehabNode):
                                f'{st["no_command_ticks"]} without a command (zero torque), '
                                f'{st["rejected"]} commands rejected{extra}; the first messages repeated '
                                f'{st["held_repeats"]} times while waiting for the first command')
+        if not self.s.lockstep:
+            self.get_logger().info(LOOP_TIMING_PREFIX + json.dumps(self._timing.summary(), sort_keys=True))
 
 
 def usage() -> str:
     """What ``sim_hardware --help`` prints."""
     lines = ['usage: sim_hardware [--help] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE]]', '',
              __doc__.split('\n\n')[0].split(': ', 1)[1], '', 'parameters (defaults: config/sim_hardware.yaml):']
-    for spec in PARAMS:
+    for spec in (*PARAMS, *COMMON_PARAMS):
         choices = f' [{" | ".join(spec.choices)}]' if spec.choices else ''
         lines.append(f'  {spec.name} = {spec.default!r}{choices}: {spec.description}')
     return '\n'.join(lines)

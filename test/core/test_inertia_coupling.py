@@ -49,7 +49,7 @@ def test_the_coupled_loop_has_the_placed_damping_on_every_mode():
     direct = np.linalg.eigvals(np.linalg.solve(m, np.diag(kd))).real.max()
     coupled = np.sort(np.linalg.eigvals(np.linalg.solve(m, coupling(q) @ np.diag(kd))).real)
     np.testing.assert_allclose(coupled, np.sort(kd / np.asarray(defaults.JOINT_INERTIA)), rtol=1e-6)
-    assert coupled.max() < 40.0 < 200.0 < direct
+    assert coupled.max() <= 3.0 * max(defaults.JOINT_BANDWIDTH) * 1.000001 < 200.0 < direct
 
 
 def _step_with_delay(*, coupled: bool, delay_ticks: int, seconds: float = 4.0):
@@ -60,7 +60,8 @@ def _step_with_delay(*, coupled: bool, delay_ticks: int, seconds: float = 4.0):
     controller = Controller(gravity=model.gravity_torque, mass_matrix=model.mass_matrix if coupled else None)
     q, v = pose(), np.zeros(N)
     controller.request_mode(Mode.PASSIVE)
-    targets = pose() + np.array([0.03, 0.1, -0.1, 0.1, -0.3, 0.2, -0.3, 0.2, 0.2])
+    # a small step: the loop's stability, not its speed limits (a 0.3 rad step alone reaches 1.5 rad/s)
+    targets = pose() + 0.05 * np.array([0.5, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0])
     late: collections.deque = collections.deque()
     for _ in range(int(seconds / DT)):
         out = controller.step(inputs(q, qd=v, targets=targets))
@@ -76,7 +77,7 @@ def _step_with_delay(*, coupled: bool, delay_ticks: int, seconds: float = 4.0):
 @pytest.mark.parametrize('delay_ticks', [0, 2, 4])
 def test_the_coupled_pid_reaches_its_target_with_up_to_8_ms_of_command_delay(delay_ticks):
     error, stop = _step_with_delay(coupled=True, delay_ticks=delay_ticks)
-    assert stop is None and error < 2e-3
+    assert stop is None and error < 1e-3
 
 
 def test_without_coupling_4_ms_of_command_delay_ring_into_a_joint_speed_stop():
