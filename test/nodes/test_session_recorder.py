@@ -20,16 +20,18 @@ def _publisher(ros_graph, spec):
 
 
 def _start_recorder(ros_graph, bag, topics, **params):
-    """The recorder process and a test-side publisher per topic, returned once the recorder reports
-    every publisher matched (a volatile reader drops what a writer sent before the reader matched it)."""
+    """The recorder process and a test-side publisher per topic, returned once both sides have matched:
+    the recorder reports every publisher (a volatile reader drops what a writer sent before the reader
+    matched it) and every publisher sees the recorder (a writer that has not matched the reader yet sends
+    it nothing: a CI run lost all 50 messages of the signal test that way)."""
     rec = ros_graph.start(RECORDER, params={'bag_path': str(bag), 'topics': topics, **params})
     status = ros_graph.collect(graph.RECORDER_STATUS.name, graph.RECORDER_STATUS.msg_class(),
                                graph.RECORDER_STATUS.qos.to_rclpy())
     pubs = {t: _publisher(ros_graph, graph.topic(t)) for t in topics}
 
     def all_matched():
-        return bool(status) and all(pubs >= 1 for _, pubs in
-                                    convert.recorder_status_from_msg(status[-1][0]).topics.values())
+        heard = bool(status) and all(n >= 1 for _, n in convert.recorder_status_from_msg(status[-1][0]).topics.values())
+        return heard and all(p.get_subscription_count() >= 1 for p in pubs.values())
     ros_graph.wait_for(lambda: all_matched() or not rec.running(), 20.0, 'the recorder to match every publisher')
     assert rec.running(), rec.output()
     return rec, pubs
