@@ -67,6 +67,8 @@ from .runtime import ParamSpec, RehabNode, run_node
 
 OK, WARN, ERROR = 0, 1, 2
 NS = 1_000_000_000
+#: A control step longer than this [s] is logged (throttled): 5 control periods.
+SLOW_STEP_S = 0.01
 #: Input names (status counters, lockstep requirements) → their topics.
 JOINT_STATES, INTERACTION, TARGETS, TRIGGERS, COMMAND, DESCRIPTION = (
     'joint_states', 'interaction', 'targets', 'triggers', 'command', 'robot_description')
@@ -437,12 +439,16 @@ class ControllerNode(RehabNode):
                 # PID, so no integrator or setpoint ramp may be fed the whole gap.
                 dt = defaults.CONTROL_PERIOD
         self._last_step_ns = js.stamp_ns
+        started = time.monotonic()
         try:
             out = self.controller.step(self._inputs(js, now, js_age=0.0 if self.lockstep else now - js.received,
                                                     dt=dt))
         except InvalidInput as exc:
             self.warn_throttled('step', f'control step refused its inputs, commanding gravity compensation: {exc}')
             out = self.controller.fallback_output()
+        took = time.monotonic() - started
+        if took > SLOW_STEP_S:   # a step this long starves the loop's other callbacks (inputs look stale)
+            self.warn_throttled('slow_step', f'control step took {took * 1e3:.1f} ms (mode {out.mode.value})', 5.0)
         self._publish_command(js.stamp_ns, out.torque)
         self.answered += 1
         self._note_transitions(out)
