@@ -74,7 +74,8 @@ class QosSpec:
         return self.to_rclpy(depth=self.keep)
 
     def reader(self, *, lockstep: bool):
-        """The rclpy ``QoSProfile`` for a reader: ``depth``, or LOCKSTEP_DEPTH deep in lockstep (sim time)."""
+        """The rclpy ``QoSProfile`` for a reader (or a writer whose late-matching readers must get
+        every message by reliable resend): ``depth``, or LOCKSTEP_DEPTH deep in lockstep (sim time)."""
         return self.to_rclpy(depth=LOCKSTEP_DEPTH if lockstep else None)
 
     def to_rclpy(self, *, depth: int | None = None):

@@ -247,9 +247,12 @@ class ControllerNode(RehabNode):
         newest = () if self.lockstep else (JOINT_STATES, INTERACTION)
         qos = lambda name: (TOPIC[name].qos.to_rclpy(depth=1) if name in newest  # noqa: E731
                             else self.reader_qos(TOPIC[name]))
-        # (In lockstep RehabNode.create_publisher gives it a deep history: see there.)
+        # Lockstep: a deep writer history too. The first answer waits until the simulator's and the
+        # recorder's readers have matched *this writer*, but the recorder's side may match it later; a
+        # reliable writer then resends what its history still holds (CI: one command missing from a
+        # bag with depth 10). Volatile either way: a reader that matches later gets nothing old.
         self._cmd_pub = self.create_publisher(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
-                                              graph.JOINT_COMMANDS.qos.to_rclpy())
+                                              graph.JOINT_COMMANDS.qos.reader(lockstep=self.lockstep))
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
                                                  graph.CONTROLLER_STATUS.qos.publisher())
         self._subs = {name: self.create_subscription(TOPIC[name].msg_class(), TOPIC[name].name, callback, qos(name))

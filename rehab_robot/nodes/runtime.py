@@ -31,11 +31,9 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.errors import ConfigurationError, InvalidInput
-from ..graph import LOCKSTEP_DEPTH
 from .scheduling import MAX_PRIORITY, set_fifo_priority
 
 EXIT_OK = 0
@@ -130,17 +128,7 @@ class RehabNode(Node):
 
     def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
         """rclpy's publisher, counting what it publishes (``published``, one log line at close): the
-        number a recording is checked against, counted where the messages are made.
-
-        In sim time (lockstep) a volatile writer keeps LOCKSTEP_DEPTH messages of history: a reader (the
-        recorder) may match this writer only after the writer matched it and published, and a reliable
-        writer resends only what its history still holds (CI: one /emg/trigger, once one /joint_commands,
-        missing from a bag). Still volatile: a reader that matches later gets nothing old."""
-        # (rclpy's own parameter-events publisher comes before use_sim_time exists)
-        if self.has_parameter('use_sim_time') and self.sim_time and isinstance(qos_profile, QoSProfile) and \
-                qos_profile.durability == DurabilityPolicy.VOLATILE and qos_profile.depth < LOCKSTEP_DEPTH:
-            qos_profile = QoSProfile(history=qos_profile.history, depth=LOCKSTEP_DEPTH,
-                                     reliability=qos_profile.reliability, durability=qos_profile.durability)
+        number a recording is checked against, counted where the messages are made."""
         publisher = super().create_publisher(msg_type, topic, qos_profile, **kwargs)
         name = publisher.topic_name
         self.published.setdefault(name, 0)
