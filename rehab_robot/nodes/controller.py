@@ -207,7 +207,6 @@ class ControllerNode(RehabNode):
         self.emg_trigger = p['emg_trigger']
         self.calibration_ns = round(p['calibration_seconds'] * NS)
         self.js_timeout = p['joint_state_timeout']
-        self.interaction_timeout = p['interaction_timeout']
         self.lockstep_timeout = p['lockstep_timeout']
         self.command_subscribers = p['command_subscribers']
         self.lockstep = self.sim_time
@@ -417,19 +416,9 @@ class ControllerNode(RehabNode):
             self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
             self._update_status()
             return
-        if self.answered == 0 and not self.lockstep and now - self.streams[INTERACTION].latest.received > \
-                self.interaction_timeout:
-            # Real time: the loop starts on fresh inputs. A τ from before a start-up pause (the graph
-            # discovering itself; seen: 59 ms) would latch stale_interaction at the first step; the
-            # simulator repeats its first state until it is answered, so the next one is answered.
+        if self.answered == 0 and not self.lockstep and not self._start_real_time_loop(now):
             self._update_status()
             return
-        if self.answered == 0 and not self.lockstep:
-            # Real time: the calibration window starts with the loop, not with the first state heard — a
-            # simulator holding at t = 0 until this answer stamped that state seconds ago (seen: 2.5 s,
-            # and passive mode started without any rest), while the other nodes calibrate on the data
-            # that comes after it. Stamps are the system clock here, as is the node clock.
-            self._first_js_ns = max(self._first_js_ns, self.get_clock().now().nanoseconds)
         self._maybe_start_mode(js.stamp_ns, now)
         dt = defaults.CONTROL_PERIOD
         if self._last_step_ns is not None and js.stamp_ns > self._last_step_ns:
@@ -452,6 +441,18 @@ class ControllerNode(RehabNode):
         self._publish_command(js.stamp_ns, out.torque)
         self.answered += 1
         self._note_transitions(out)
+
+    def _start_real_time_loop(self, now: float) -> bool:
+        """Real time, before the first answer: False while the newest τ is older than the core's limit (a τ
+        from before a start-up pause — seen: 59 ms — would latch stale_interaction at the first step; the
+        simulator repeats its first state until it is answered). When True, the calibration window starts
+        now, with the loop, not with the first state heard: a simulator holding at t = 0 stamped that state
+        seconds ago (seen: 2.5 s, and passive mode started without any rest). Stamps are the system clock
+        here, as is the node clock."""
+        if now - self.streams[INTERACTION].latest.received > self.config.safety.max_age_interaction:
+            return False
+        self._first_js_ns = max(self._first_js_ns, self.get_clock().now().nanoseconds)
+        return True
 
     def _inputs(self, js: Sample, now: float, *, js_age: float, dt: float, present: bool = True) -> ControllerInputs:
         """The core's inputs for the joint state ``js``: newest inputs (real time) or those of t (lockstep)."""
