@@ -565,7 +565,11 @@ def _summarise(monitor: SessionMonitor, result: SessionResult) -> None:
         lo, hi = (monitor.first_graph_ns or 0), (last or 0)
     if monitor.done_at is None or window is None:   # ended early: count up to where the graph got
         hi = last or hi
-    result.trigger_activations = sum(1 for t in monitor.activations if t <= hi)
+    # During the task only: /emg/trigger's first messages (the rest calibration) reach this process or not
+    # depending on when its reader matched the EMG node's writer (two lockstep runs of one seed counted 5
+    # and 8), and the rest is not what a session's trigger count is about.
+    first = lo if window is not None else 0
+    result.trigger_activations = sum(1 for t in monitor.activations if first <= t <= hi)
     result.protective_stops = [reason for t, reason in monitor.stops if t <= hi or result.died]
     result.graph_seconds = monitor.last_graph_time
     result.stop_received = list(monitor.stop_received)
