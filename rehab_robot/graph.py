@@ -206,7 +206,7 @@ CONTROLLER_STATUS = TopicSpec(
     name='/controller/status', type_name='diagnostic_msgs/msg/DiagnosticArray', qos=STATUS_QOS,
     rate_hz=10.0, units='', frame='', publisher='controller',
     description='one DiagnosticStatus: level OK/WARN/ERROR (ERROR = protective stop), message = why, '
-                'values: mode, armed, stop_reason, counters of rejected inputs')
+                'values: mode, armed, loop (waiting | running), stop_reason, counters of rejected inputs')
 CONTROLLER_COMMAND = TopicSpec(
     name='/controller/command', type_name='std_msgs/msg/String', qos=EVENT_QOS, rate_hz=None,
     units='', frame='', publisher='operator (CLI, UI)',

@@ -220,14 +220,16 @@ class SessionMonitor:
 
     def __init__(self, cfg: SessionConfig, circle: Circle | None):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.experimental import EventsExecutor
         self.cfg = cfg
         self.circle = circle
         self.context = rclpy.Context()
         rclpy.init(args=['rehab_session', '--ros-args', '-p', f'use_sim_time:={str(cfg.clock == "lockstep").lower()}'],
                    context=self.context, domain_id=cfg.domain_id)
         self.node = rclpy.create_node('rehab_session', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        # Events, through spin_once (its spin() burns a core here): this process shares the 2 cores with
+        # the loop; measured 0.16 of a core on SingleThreadedExecutor for a real-time session.
+        self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.task_status = ''
         self.controller_level = None

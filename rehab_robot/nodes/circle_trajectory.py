@@ -9,7 +9,10 @@ nanosecond — and computed for that time, not for "now", so the values are the 
 'done'.
 
 Phases (nodes.md), timed from the node's first tick (its first /clock in sim time; in real time with
-``wait_for_robot`` the first tick after /robot_description arrived): the start pose is
+``wait_for_robot`` the first tick after /controller/status first said ``loop`` running — the robot's
+loop starts then, and with it the controller's calibration window and the simulated patient's rest; timing the
+task from /robot_description instead, a force driver that heard the simulator 2 s late made a lap
+start 1.6 s before passive mode): the start pose is
 held for ``calibration_seconds`` + 0.5 s, then ``laps`` laps of the task run, then the end pose is
 held (and still published) with status 'done'.
 
@@ -69,8 +72,9 @@ PARAMS = (
     ParamSpec(name='patient_file', default='', read_only=True,
               description="patient profile YAML ('' = config/patient_default.yaml): arm lengths, shoulder"),
     ParamSpec(name='wait_for_robot', default=False, read_only=True,
-              description='real time: the first tick waits for /robot_description (the robot is up), so the '
-                          'task is timed from the robot\'s start, not from this node\'s'),
+              description='real time: the first tick waits for /controller/status to say loop = running (the '
+                          'robot\'s loop has started), so the task is timed from the robot\'s start, not from this '
+                          'node\'s'),
     ParamSpec(name='diameter', default=0.24, lo=0.01, hi=1.0, read_only=True, description='[m] circle diameter'),
     ParamSpec(name='depth', default=0.45, lo=0.05, hi=1.0, read_only=True,
               description='[m] circle centre in front of the shoulder (along +y), at shoulder height'),
@@ -148,8 +152,9 @@ class CircleTrajectory(RehabNode):
         if self.get_parameter('use_sim_time').value:
             self._timer = self.create_timer(self._tick_ns / NS_PER_S, self._on_tick)
         elif values['wait_for_robot']:
-            spec = graph.ROBOT_DESCRIPTION
-            self._robot_sub = self.create_subscription(spec.msg_class(), spec.name, self._on_robot, spec.qos.to_rclpy())
+            spec = graph.CONTROLLER_STATUS
+            self._robot_sub = self.create_subscription(spec.msg_class(), spec.name, self._on_controller_status,
+                                                       spec.qos.to_rclpy())
         else:
             self._align()
         self.get_logger().info(f'{values["task"]}: {values["laps"]} lap(s) of {values["period"]} s after '
@@ -158,10 +163,17 @@ class CircleTrajectory(RehabNode):
     def _publisher(self, spec: graph.TopicSpec):
         return self.create_publisher(spec.msg_class(), spec.name, spec.qos.publisher())
 
-    def _on_robot(self, msg) -> None:
-        """The robot is up (its URDF is out): start ticking, once."""
-        if self._timer is None:
-            self.get_logger().info('robot up (/robot_description): the task starts')
+    def _on_controller_status(self, msg) -> None:
+        """The robot's control loop runs (the controller's first armed answer): start ticking, once."""
+        if self._timer is not None:
+            return
+        try:
+            loop = convert.status_from_msg(msg).values.get('loop')
+        except RehabRobotError as exc:
+            self.warn_throttled('status', f'{graph.CONTROLLER_STATUS.name} dropped: {exc}')
+            return
+        if loop == 'running':
+            self.get_logger().info(f'robot loop running ({graph.CONTROLLER_STATUS.name}): the task starts')
             self._align()
 
     def _align(self) -> None:

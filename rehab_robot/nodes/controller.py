@@ -6,8 +6,11 @@ EMG-gated impedance, mode switch, protective stop, safe hold); this node validat
 input ages on a steady clock, runs the watchdog, and reports on /controller/status.
 
 * Start-up: not armed until /robot_description (the URDF → ExoModel gravity) and a first
-  /force/interaction_torque are in; until then each /joint_states is answered with the core's safe
-  hold around the first pose (no command at all before the URDF: the robot keeps its brakes on). The
+  /force/interaction_torque are in. Until then no command at all in real time (the robot keeps its
+  brakes on, the simulator holds at t = 0, and the loop, the calibration window and the task all start
+  with the first armed answer — seen: a force driver that heard the simulator 2 s late, and a session
+  whose lap began 1.6 s before passive mode); in lockstep each /joint_states is answered with the core's
+  safe hold around the first pose once the URDF is in (none before it). The
   controller starts in HOLD and switches to ``mode`` once ``calibration_seconds`` of graph time (from
   the first /joint_states stamp) are over and that mode's input is in (passive: a fresh /robot/joint_targets; active: a fresh /emg/trigger,
   unless ``emg_trigger`` is false). A protective stop before that cancels the automatic switch.
@@ -64,11 +67,17 @@ from ..core.safe_hold import hold_torque
 from ..core.safety import InputAges, RearmRefused, SafetyConfig
 from .node_help import help_requested, usage
 from .runtime import ParamSpec, RehabNode, run_node
+from .scheduling import freeze_heap
 
 OK, WARN, ERROR = 0, 1, 2
 NS = 1_000_000_000
 #: A control step longer than this [s] is logged (throttled): 5 control periods.
 SLOW_STEP_S = 0.01
+#: Real time: the first answer waits until /joint_states has come this long [s] without a gap over
+#: ``joint_state_timeout`` (a robot whose state stream is not yet regular is not started). Seen: the
+#: simulator blocked 330 ms in its first publishes while the graph's DDS endpoints were still matching
+#: (Fast DDS shared-memory ports), just after the controller's first answer — a stop at once.
+START_STEADY_S = 0.5
 #: Input names (status counters, lockstep requirements) → their topics.
 JOINT_STATES, INTERACTION, TARGETS, TRIGGERS, COMMAND, DESCRIPTION = (
     'joint_states', 'interaction', 'targets', 'triggers', 'command', 'robot_description')
@@ -223,6 +232,8 @@ class ControllerNode(RehabNode):
         self.joint_state: Sample | None = None      # newest valid /joint_states
         self._last_js_ns: int | None = None         # newest /joint_states stamp taken (valid or answered)
         self._first_js_ns: int | None = None
+        self._js_heard = -math.inf                  # time.monotonic() of the newest valid /joint_states
+        self._js_steady_since = math.inf            # … and of the first one after the last gap
         self._last_step_ns: int | None = None
         self.pending: deque[Sample] = deque()       # lockstep: /joint_states waiting for their inputs
         self.auto_mode: Mode | None = self.start_mode   # the switch after calibration, until done/cancelled
@@ -293,6 +304,9 @@ class ControllerNode(RehabNode):
             # else: an old stamp is not the robot's current state (a replay, a stray publisher): it says
             # nothing about the robot, so it does not count towards the invalid-input stop
             return
+        if now - self._js_heard > self.js_timeout:
+            self._js_steady_since = now
+        self._js_heard = now
         if stamp_ns == self._last_js_ns:
             if self.lockstep or self._last_cmd_ns == stamp_ns:
                 self._answer_again(stamp_ns)
@@ -378,6 +392,7 @@ class ControllerNode(RehabNode):
         self.model, self._urdf = model, msg.data
         self.controller = Controller(self.config, gravity=model.gravity_torque, dynamics=model.inverse_dynamics,
                                      follower=self.follower, mass_matrix=model.mass_matrix)
+        freeze_heap()   # the model is start-up: out of the collector's walks (nodes/scheduling.py)
         self.get_logger().info(f'model from /robot_description ({model.n} joints): gravity compensation on')
         self._update_status()
         if self.lockstep:
@@ -413,6 +428,9 @@ class ControllerNode(RehabNode):
             self._update_status()
             return
         if not self._armed_ready():
+            if not self.lockstep and self.answered == 0:
+                self._update_status()   # real-time start-up: brakes on until armed (module docstring)
+                return
             self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
             self._update_status()
             return
@@ -443,12 +461,15 @@ class ControllerNode(RehabNode):
         self._note_transitions(out)
 
     def _start_real_time_loop(self, now: float) -> bool:
-        """Real time, before the first answer: False while the newest τ is older than the core's limit (a τ
+        """Real time, before the first answer: False while /joint_states has not been regular for
+        START_STEADY_S, or while the newest τ is older than the core's limit (a τ
         from before a start-up pause — seen: 59 ms — would latch stale_interaction at the first step; the
         simulator repeats its first state until it is answered). When True, the calibration window starts
         now, with the loop, not with the first state heard: a simulator holding at t = 0 stamped that state
         seconds ago (seen: 2.5 s, and passive mode started without any rest). Stamps are the system clock
         here, as is the node clock."""
+        if now - self._js_steady_since < START_STEADY_S:
+            return False
         if now - self.streams[INTERACTION].latest.received > self.config.safety.max_age_interaction:
             return False
         self._first_js_ns = max(self._first_js_ns, self.get_clock().now().nanoseconds)
@@ -755,21 +776,26 @@ class ControllerNode(RehabNode):
             values[f'rejected_{name}'] = str(self.rejected[name])
         values['lockstep_timeouts'] = str(self.lockstep_timeouts)
         values['answered'] = str(self.answered)
+        values['loop'] = 'running' if self.answered else 'waiting'   # armed answers sent (real time: the start)
         return values
+
+    @staticmethod
+    def _key(level: int, message: str, values: dict[str, str]) -> tuple:
+        """What a status change is (a change publishes it): warnings' texts and the counters are not."""
+        return (level, message if level != WARN else '', values['mode'], values['armed'], values['stop_reason'],
+                values['loop'])
 
     def _update_status(self, force: bool = False) -> None:
         level, message = self._status()
         values = self._values()
-        key = (level, message if level != WARN else '', values['mode'], values['armed'], values['stop_reason'])
-        if force or key != self._status_key:
+        if force or self._key(level, message, values) != self._status_key:
             self._publish_status(level, message, values)
 
     def _publish_status(self, level: int | None = None, message: str = '', values: dict | None = None) -> None:
         if level is None:
             level, message = self._status()
             values = self._values()
-        self._status_key = (level, message if level != WARN else '', values['mode'], values['armed'],
-                            values['stop_reason'])
+        self._status_key = self._key(level, message, values)
         now = self.get_clock().now().nanoseconds / NS
         self._status_pub.publish(status_msg(now, name='controller', level=level, message=message, values=values))
 

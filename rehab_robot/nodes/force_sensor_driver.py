@@ -55,6 +55,7 @@ from ..core.stamped_history import StampedHistory
 from .node_help import help_requested, usage
 from .rejection import describe_invalid
 from .runtime import ParamSpec, RehabNode, run_node
+from .scheduling import freeze_heap
 
 NODE_NAME = 'force_sensor_driver'
 #: 1000 messages/s in: EventsExecutor (through run_node's spin_once loop) costs ~0.6× the CPU of the
@@ -173,6 +174,7 @@ class ForceSensorDriver(RehabNode):
             self.get_logger().error(f'/robot_description refused, keeping the previous model: {exc}')
             return
         self._model = model
+        freeze_heap()   # the model is start-up: out of the collector's walks (nodes/scheduling.py)
         self.get_logger().info(f'robot model from /robot_description ({model.n} joints)')
         self._publish_status(None)
         self._try_torque(final=False)

@@ -34,7 +34,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.errors import ConfigurationError, InvalidInput
-from .scheduling import MAX_PRIORITY, set_fifo_priority
+from .scheduling import MAX_PRIORITY, freeze_heap, set_fifo_priority
 
 EXIT_OK = 0
 #: The log line a node writes at close with its publish counts: this prefix, then JSON {topic: count}.
@@ -277,6 +277,7 @@ def run_node(factory: Callable[..., RehabNode], args: list[str] | None = None, *
         node = _build(factory, context)
         spinner = make_executor(executor, context)
         spinner.add_node(node)
+        freeze_heap()   # start-up's objects out of the collector's walks (nodes/scheduling.py)
         while stop.signal is None and context.ok() and not getattr(node, 'done', False):
             spinner.spin_once(timeout_sec=spin_period)
         if stop.signal is not None and context.ok():

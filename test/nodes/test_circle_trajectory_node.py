@@ -83,6 +83,31 @@ def test_wall_clock_run_publishes_the_clockwise_24_cm_circle_at_100_hz_until_don
     assert heard == expected[len(expected) - len(heard):]
 
 
+def _controller_status(*, loop: str, armed: str = 'true'):
+    return convert.status_msg(time.time(), name='controller', level=1, message='calibrating',
+                              values={'mode': 'hold', 'armed': armed, 'loop': loop, 'stop_reason': ''})
+
+
+def test_wait_for_robot_starts_the_task_only_once_the_controller_reports_its_loop_running(ros_graph):
+    proc, got = _start(ros_graph, wait_for_robot=True, **WALL)
+    status_pub = ros_graph.node.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
+                                                 graph.CONTROLLER_STATUS.qos.to_rclpy())
+    ros_graph.wait_for(lambda: status_pub.get_subscription_count() > 0, 15.0, 'the node subscribing to the status')
+    ros_graph.wait_for(lambda: bool(got['status']), 15.0, "the latched 'waiting'")
+    bad = _controller_status(loop='running')
+    bad.status.append(bad.status[0])                     # two statuses in one message: refused
+    for msg in (_controller_status(loop='waiting'), _controller_status(loop='waiting', armed='false'), bad):
+        status_pub.publish(msg)
+    ros_graph.wait_for(lambda: 'controller/status dropped' in proc.output(), 10.0, 'the malformed status refused')
+    assert not got['pose'] and [m.data for m in got['status']] == ['waiting']   # armed, loop waiting: no task yet
+    started = time.time_ns()
+    status_pub.publish(_controller_status(loop='running'))
+    ros_graph.wait_for(lambda: len(got['pose']) >= 10, 10.0, 'the task ticking')
+    first = convert.stamp_to_ns(got['pose'][0].header.stamp)
+    assert first >= started - TICK_NS, 'the task was timed from before the loop ran'
+    assert 'robot loop running' in proc.output()
+
+
 def _assert_on_the_clockwise_24_cm_circle(W):
     centre = np.asarray(PATIENT.shoulder_position) + [0.0, 0.45, 0.0]
     np.testing.assert_allclose(W[:, 1], centre[1], atol=1e-12)           # frontal plane at the depth

@@ -223,6 +223,44 @@ def test_each_command_answers_one_joint_state_with_its_stamp_once_and_in_order(r
     assert all(np.all(np.isfinite(c.effort)) for c in commands)
 
 
+def test_real_time_start_sends_no_command_before_the_interaction_torque_and_half_a_second_of_regular_states(
+        ros_graph):
+    """The robot keeps its brakes on (no command at all) until the controller is armed and the state
+    stream has been regular for START_STEADY_S; the test side is the robot here (100 Hz states)."""
+    ros_graph.start(CONTROLLER, params=RELAXED, name='controller')
+    probe = Probe(ros_graph, streams=(graph.JOINT_COMMANDS,))
+    probe.publish(graph.ROBOT_DESCRIPTION, convert.robot_description_msg(urdf_path().read_text()))
+
+    def stream(*, tau: bool, until) -> None:
+        last = [-math.inf]
+
+        def step() -> bool:
+            if time.monotonic() - last[0] >= 0.01:
+                ns = time.time_ns()
+                probe.publish(graph.JOINT_STATES, js_msg(POSE, stamp_ns=ns))
+                if tau:
+                    probe.publish(graph.FORCE_INTERACTION_TORQUE, effort_msg(np.zeros(9), stamp_ns=ns))
+                last[0] = time.monotonic()
+            return until()
+        ros_graph.wait_for(step, 15.0, 'the streaming phase to end')
+
+    probe.record()
+    t0 = time.monotonic()
+    stream(tau=False, until=lambda: time.monotonic() - t0 >= 1.0)
+    assert probe.take()[graph.JOINT_COMMANDS.name] == [], 'a command before the interaction torque was in'
+    probe.wait_status(lambda s: s.values['loop'] == 'waiting' and 'interaction_torque' in s.message, 5.0,
+                      'not armed, waiting for the interaction torque')
+    gap = time.monotonic()
+    ros_graph.wait_for(lambda: time.monotonic() - gap >= 0.3, 5.0)   # a gap over joint_state_timeout (0.2 s)
+    probe.record()
+    resumed = time.time_ns()
+    stream(tau=True, until=lambda: bool(probe._raw[graph.JOINT_COMMANDS.name]))
+    first = convert.stamp_to_ns(probe.take()[graph.JOINT_COMMANDS.name][0].header.stamp)
+    # 0.5 s of regular states after the gap (0.1 s of slack for the first state's delivery delay)
+    assert first - resumed >= 0.4e9, f'first command {(first - resumed) / 1e9:.3f} s after the states resumed'
+    probe.wait_status(lambda s: s.values['loop'] == 'running', 5.0, 'loop running')
+
+
 def test_invalid_messages_on_every_input_are_rejected_and_never_change_the_torque(ros_graph):
     # τ5 = −1 N·m: if a (bad) shoulder_flexion trigger got through, active mode would move joint 5's target.
     robot, ctl = start_graph(ros_graph, robot={'tau': [0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0]})
