@@ -263,20 +263,36 @@ def test_replaying_the_bag_reproduces_its_joint_trajectory(recorded, tmp_path):
 
 
 # --- real time: the simulator killed mid-session -----------------------------------------------------
-@pytest.mark.xfail(strict=False, reason='seen: real-time sessions on the loaded 2-core machine often latch a '
-                                        'stale-input stop (a > 50 ms scheduling gap) before the kill, so there is no '
-                                        'running graph to kill (README); the joint-speed stops are gone')
+#: Real time: the simulator is killed once the lap runs (≥ 2.5 s into the loop) and this long [s of graph
+#: time] after its first state, with the controller armed.
+KILL_AT = 3.0
+
+
 def test_killing_sim_hardware_stops_the_controller_within_100_ms_and_ends_the_session_safely(tmp_path):
-    killed = {}
+    """On this 2-core machine a real-time session latches a stale-input stop (a > 50 ms scheduling gap)
+    in about one run of four (README). Such a stop is not what is tested here: the test re-arms the
+    controller as an operator would ('rearm' on /controller/command), and kills the simulator only while
+    the controller is armed and out of any stop, so what it measures is always a running loop's reaction."""
+    killed, rearm = {}, {}
 
     def kill(sup, monitor):
-        if not killed and monitor.last_graph_time > 4.0 and not monitor.stops:
+        if killed:
+            return
+        if monitor.controller_level == 2:        # an unrelated stop before the kill: the operator re-arms
+            if 'pub' not in rearm:
+                spec = graph.CONTROLLER_COMMAND
+                rearm['pub'] = monitor.node.create_publisher(spec.msg_class(), spec.name, spec.qos.to_rclpy())
+            if time.monotonic() - rearm.get('sent', -math.inf) > 0.5:
+                rearm['pub'].publish(graph.CONTROLLER_COMMAND.msg_class()(data='rearm'))
+                rearm['sent'] = time.monotonic()
+            return
+        if monitor.last_graph_time > KILL_AT and monitor.controller_level is not None:
             sim = next(n for n in sup.nodes if n.name == 'sim_hardware')
-            killed['at'] = time.monotonic()
+            killed['at'], killed['stops_before'] = time.monotonic(), len(monitor.stops)
             os.kill(sim.process.pid, signal.SIGKILL)
 
     result, _ = session(tmp_path, 'kill', clock='realtime', during=kill)
-    assert killed, f'no stop-free running graph to kill the simulator in: {format_summary(result)}'
+    assert killed, f'no armed running graph to kill the simulator in: {format_summary(result)}'
     assert result.died == {'sim_hardware': -signal.SIGKILL}
     assert not result.completed
     summary = format_summary(result)
@@ -284,6 +300,7 @@ def test_killing_sim_hardware_stops_the_controller_within_100_ms_and_ends_the_se
     after = [t for t in result.stop_received if t >= killed['at']]
     assert after, summary
     assert after[0] - killed['at'] <= 0.1, f'protective stop {1e3 * (after[0] - killed["at"]):.0f} ms after the kill'
+    assert len(result.protective_stops) == killed['stops_before'] + 1, summary
     assert result.protective_stops[-1] in ('stale_joint_state', 'robot_lost')
     assert all(code == 0 for name, code in result.exit_codes.items() if name != 'sim_hardware'), result.exit_codes
 

@@ -220,7 +220,7 @@ def main(args: list[str] | None = None) -> int:
     if help_requested(sys.argv[1:] if args is None else args):
         print(usage(NODE_NAME, __doc__, PARAMS), end='')
         return 0
-    return run_node(CircleTrajectory, args)
+    return run_node(CircleTrajectory, args, executor='events')
 
 
 if __name__ == '__main__':
