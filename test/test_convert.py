@@ -284,3 +284,134 @@ def test_refilled_wrench_and_effort_messages_read_back_the_new_values_and_refuse
         convert.refill_wrench_msg(wrench, 0, (math.nan, 0.0, 0.0))
     with pytest.raises(InvalidInput):
         convert.refill_effort_msg(joints, 0, np.zeros(3))
+
+
+# --- serialised messages read from their CDR bytes (the loop's raw subscriptions) -----------------
+def _outcome(read):
+    """What a reader makes of a message: its values, or the error it names (what, why)."""
+    try:
+        got = read()
+    except InvalidInput as exc:
+        return ('refused', exc.what, exc.why)
+    if isinstance(got, convert.JointSample):
+        return ('joint', got.stamp, got.names,
+                *(None if a is None else a.tolist() for a in (got.position, got.velocity, got.effort)))
+    if isinstance(got, convert.SampleBlock):
+        return ('block', got.t0_ns, got.dt_ns, got.channels, got.data.tolist())
+    return ('value', got)
+
+
+_values = st.one_of(st.just([]), st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=9,
+                                          max_size=9),
+                    st.lists(st.floats(width=64), min_size=8, max_size=10))
+_names_drawn = st.one_of(st.permutations(JOINT_NAMES), st.permutations(JOINT_NAMES).map(lambda n: n[:8]),
+                         st.permutations(JOINT_NAMES).map(lambda n: [*n[:8], 'elbow']),
+                         st.permutations(JOINT_NAMES).map(lambda n: [*n[:8], n[0]]))
+
+
+@given(names=_names_drawn, position=_values, velocity=_values, effort=_values, frame=st.text(max_size=5),
+       sec=st.integers(0, 2**31 - 1), nanosec=st.one_of(st.integers(0, 10**9 - 1), st.integers(10**9, 2**32 - 1)),
+       require=st.sampled_from([('position',), ('position', 'velocity'), ('effort',)]))
+@settings(max_examples=400, deadline=None)
+def test_a_joint_state_read_from_its_bytes_is_what_the_message_gives_or_the_same_refusal(
+        names, position, velocity, effort, frame, sec, nanosec, require):
+    from builtin_interfaces.msg import Time
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Header
+    msg = JointState(header=Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=frame), name=list(names),
+                     position=position, velocity=velocity, effort=effort)
+    raw = serialize_message(msg)
+    assert _outcome(lambda: convert.joint_state_from_cdr(raw, require=require)) == \
+        _outcome(lambda: convert.joint_state_from_msg(msg, require=require))
+    assert _outcome(lambda: convert.stamp_ns_from_cdr(raw)) == _outcome(lambda: convert.stamp_to_ns(msg.header.stamp))
+
+
+def test_a_command_read_from_its_bytes_needs_efforts_like_the_message():
+    from rclpy.serialization import serialize_message
+    good = convert.with_stamp_ns(convert.joint_command_msg(0.0, np.arange(9.0)), 7)
+    np.testing.assert_array_equal(convert.joint_command_from_cdr(serialize_message(good)).effort, np.arange(9.0))
+    empty = convert.with_stamp_ns(convert.joint_state_msg(0.0, position=np.zeros(9)), 7)
+    with pytest.raises(InvalidInput, match='effort'):
+        convert.joint_command_from_cdr(serialize_message(empty))
+
+
+@given(channels=st.permutations(('a', 'b', 'c')), n=st.integers(1, 4), data=st.data(),
+       mutation=st.sampled_from(['none', 'label0', 'label1', 'size', 'stride', 'offset', 'data', 'nan', 'channel']))
+@settings(max_examples=300, deadline=None)
+def test_a_sample_block_read_from_its_bytes_is_what_the_message_gives_or_the_same_refusal(channels, n, data, mutation):
+    from rclpy.serialization import serialize_message
+    values = data.draw(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=3 * n,
+                                max_size=3 * n))
+    msg = convert.block_msg(convert.SampleBlock(t0_ns=data.draw(st.integers(0, 2**62)), dt_ns=500_000,
+                                                channels=tuple(channels), data=np.reshape(values, (n, 3))))
+    dims = msg.layout.dim
+    if mutation == 'label0':
+        dims[0].label = 'samples t0=1'
+    elif mutation == 'label1':
+        dims[1].label = 'chans a,b,c'
+    elif mutation == 'size':
+        dims[0].size += 1
+    elif mutation == 'stride':
+        dims[1].stride = 1
+    elif mutation == 'offset':
+        msg.layout.data_offset = 1
+    elif mutation == 'data':
+        msg.data = list(msg.data)[:-1]
+    elif mutation == 'nan':
+        msg.data = [math.nan, *list(msg.data)[1:]]
+    elif mutation == 'channel':
+        dims[1].label = 'channels a,b,x'
+    raw = serialize_message(msg)
+    for want in (('a', 'b', 'c'), ('c', 'a', 'b'), None):
+        assert _outcome(lambda: convert.block_from_cdr(raw, channels=want)) == \
+            _outcome(lambda: convert.block_from_msg(msg, channels=want))
+
+
+def test_truncated_bytes_are_refused_as_malformed_not_read_past_their_end():
+    from rclpy.serialization import serialize_message
+    raw = serialize_message(convert.joint_state_msg(1.0, position=np.zeros(9), velocity=np.zeros(9)))
+    for cut in (6, 14, 40, len(raw) - 9):
+        with pytest.raises(InvalidInput, match='truncated or malformed'):
+            convert.joint_state_from_cdr(raw[:cut])
+    block = serialize_message(convert.block_msg(convert.SampleBlock(t0_ns=0, dt_ns=1, channels=('a',),
+                                                                    data=np.ones((2, 1)))))
+    with pytest.raises(InvalidInput, match='truncated or malformed'):
+        convert.block_from_cdr(block[:len(block) - 12])
+
+
+def _big_endian_joint_state(sec, nanosec, names, arrays) -> bytes:
+    """A JointState in big-endian CDR (what a big-endian machine's DDS sends), written by hand."""
+    import struct
+    out = bytearray(b'\x00\x00\x00\x00')
+
+    def align(n):
+        out.extend(b'\x00' * (-(len(out) - 4) % n))
+
+    def u32(v):
+        align(4)
+        out.extend(struct.pack('>I', v))
+
+    def string(s):
+        u32(len(s) + 1)
+        out.extend(s.encode() + b'\x00')
+    out.extend(struct.pack('>iI', sec, nanosec))
+    string('')
+    u32(len(names))
+    for name in names:
+        string(name)
+    for values in arrays:
+        u32(len(values))
+        if values:
+            align(8)
+            out.extend(struct.pack(f'>{len(values)}d', *values))
+    return bytes(out)
+
+
+def test_a_big_endian_joint_state_is_read_through_rclpys_deserialiser():
+    raw = _big_endian_joint_state(5, 6, JOINT_NAMES, [list(np.arange(9.0)), [], []])
+    got = convert.joint_state_from_cdr(raw)
+    assert got.stamp == 5.000000006 and convert.stamp_ns_from_cdr(raw) == 5_000_000_006
+    np.testing.assert_array_equal(got.position, np.arange(9.0))
+    with pytest.raises(InvalidInput, match='finite'):
+        convert.joint_state_from_cdr(_big_endian_joint_state(5, 6, JOINT_NAMES, [[math.nan] * 9, [], []]))

@@ -51,8 +51,8 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 
 from .. import config, graph
-from ..convert import (joint_command_msg, joint_state_from_msg, parse_controller_command, stamp_to_ns,
-                       status_msg, trigger_from_msg, with_stamp_ns)
+from ..convert import (joint_command_msg, joint_state_from_cdr, joint_state_from_msg, parse_controller_command,
+                       stamp_ns_from_cdr, stamp_to_ns, status_msg, trigger_from_msg, with_stamp_ns)
 from ..core import control_defaults as defaults
 from ..core.arm_follower import ArmFollower
 from ..core.controller import Controller, ControllerConfig, ControllerInputs, ControllerOutput
@@ -265,7 +265,9 @@ class ControllerNode(RehabNode):
                                               graph.JOINT_COMMANDS.qos.reader(lockstep=self.lockstep))
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
                                                  graph.CONTROLLER_STATUS.qos.publisher())
-        self._subs = {name: self.create_subscription(TOPIC[name].msg_class(), TOPIC[name].name, callback, qos(name))
+        # The two 500 Hz inputs are taken raw and read from their bytes (convert: ~80 µs less per message).
+        self._subs = {name: self.create_subscription(TOPIC[name].msg_class(), TOPIC[name].name, callback, qos(name),
+                                                     raw=name in (JOINT_STATES, INTERACTION))
                       for name, callback in ((JOINT_STATES, self._on_joint_states), (INTERACTION, self._on_interaction),
                                              (TARGETS, self._on_targets), (TRIGGERS, self._on_triggers),
                                              (DESCRIPTION, self._on_robot_description), (COMMAND, self._on_command))}
@@ -284,17 +286,17 @@ class ControllerNode(RehabNode):
         self._publish_status()
 
     # -- inputs ----------------------------------------------------------------------------------
-    def _on_joint_states(self, msg) -> None:
+    def _on_joint_states(self, raw: bytes) -> None:
         now = time.monotonic()
         try:
-            stamp_ns = stamp_to_ns(msg.header.stamp)
+            stamp_ns = stamp_ns_from_cdr(raw)
         except InvalidInput as exc:
             self._reject(JOINT_STATES, exc)
             self._report_invalid_joint_state()
             return
         new = self._last_js_ns is None or stamp_ns > self._last_js_ns
         try:
-            sample = joint_state_from_msg(msg, require=('position', 'velocity'))
+            sample = joint_state_from_cdr(raw, require=('position', 'velocity'))
         except InvalidInput as exc:
             self._reject(JOINT_STATES, exc)
             if new:   # answer it (lockstep waits for that stamp) with the command already in force
@@ -334,20 +336,21 @@ class ControllerNode(RehabNode):
             self._publish_command(stamp_ns, self.last_torque)
         # else: still waiting for its inputs (lockstep); it will be answered once
 
-    def _on_interaction(self, msg) -> None:
-        self._accept(INTERACTION, msg, lambda m: joint_state_from_msg(m, require=('effort',)).effort)
+    def _on_interaction(self, raw: bytes) -> None:
+        self._accept(INTERACTION, lambda: (stamp_ns_from_cdr(raw),
+                                           joint_state_from_cdr(raw, require=('effort',)).effort))
 
     def _on_targets(self, msg) -> None:
-        self._accept(TARGETS, msg, self._targets_from_msg)
+        self._accept(TARGETS, lambda: (stamp_to_ns(msg.header.stamp), self._targets_from_msg(msg)))
 
     def _on_triggers(self, msg) -> None:
-        self._accept(TRIGGERS, msg, self._triggers_from_msg)
+        self._accept(TRIGGERS, lambda: (stamp_to_ns(msg.header.stamp), self._triggers_from_msg(msg)))
 
-    def _accept(self, name: str, msg, parse) -> None:
+    def _accept(self, name: str, read) -> None:
+        """Keep an input's ``read()`` = (stamp [ns], value) unless it raises or repeats or goes back in time."""
         now = time.monotonic()
         try:
-            stamp_ns = stamp_to_ns(msg.header.stamp)
-            value = parse(msg)
+            stamp_ns, value = read()
             last = self.streams[name].latest
             if last is not None and stamp_ns == last.stamp_ns and _same(value, last.value):
                 # a repeat (the start: the graph re-sends its first messages for late joiners)

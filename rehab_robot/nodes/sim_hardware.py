@@ -44,8 +44,8 @@ from rclpy.clock import Clock, ClockType
 
 from .. import graph
 from ..config import geometry_for_patient, load_emg_muscles, load_patient
-from ..convert import (SampleBlock, arm_pose_from_msg, arm_pose_msg, block_msg, clock_msg, joint_command_from_msg,
-                       joint_state_msg, robot_description_msg, stamp_to_ns, with_stamp_ns)
+from ..convert import (SampleBlock, arm_pose_from_msg, arm_pose_msg, block_msg, clock_msg, joint_command_from_cdr,
+                       joint_state_msg, robot_description_msg, stamp_ns_from_cdr, stamp_to_ns, with_stamp_ns)
 from ..core.errors import ConfigurationError, InvalidInput
 from ..core.lockstep import InputRequirement, missing_inputs
 from ..core.loop_timing import LoopTiming
@@ -165,8 +165,9 @@ class SimHardware(RehabNode):
         self._pub_description.publish(robot_description_msg(self._plant.robot_description))
         # Its own clock, not use_sim_time: lockstep is its setting.
         reader = lambda t: t.qos.reader(lockstep=s.lockstep)  # noqa: E731
+        # 500 Hz: taken raw and read from its bytes (convert: ~80 µs less per message)
         self.create_subscription(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name, self._on_command,
-                                 reader(graph.JOINT_COMMANDS))
+                                 reader(graph.JOINT_COMMANDS), raw=True)
         self.create_subscription(graph.HUMAN_ARM_POSE.msg_class(), graph.HUMAN_ARM_POSE.name, self._on_arm_pose,
                                  reader(graph.HUMAN_ARM_POSE))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -372,10 +373,10 @@ class SimHardware(RehabNode):
             self._advance(self._pending)
 
     # --- inputs ------------------------------------------------------------------------------------
-    def _on_command(self, msg) -> None:
+    def _on_command(self, raw: bytes) -> None:
         try:
-            effort = joint_command_from_msg(msg).effort
-            stamp = stamp_to_ns(msg.header.stamp)
+            effort = joint_command_from_cdr(raw).effort
+            stamp = stamp_ns_from_cdr(raw)
             if not self.s.lockstep:
                 self._check_realtime_stamp(stamp)
         except InvalidInput as exc:
