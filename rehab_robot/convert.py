@@ -191,6 +191,16 @@ def refill_effort_msg(msg, stamp_ns: int, effort) -> None:
     msg.effort = _float_array(values)
 
 
+def refill_joint_state_msg(msg, stamp_ns: int, *, position, velocity, effort) -> None:
+    """Overwrite, in place, the stamp [ns] and the three arrays (one value per name each) of a JointState
+    built by :func:`joint_state_msg` with all three filled; names kept. Cheaper than a new message at 500 Hz."""
+    n = len(msg.name)
+    arrays = [_float_array(_vector(field, values, n))
+              for field, values in (('position', position), ('velocity', velocity), ('effort', effort))]
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.position, msg.velocity, msg.effort = arrays
+
+
 def joint_command_msg(stamp: float, effort, *, names: tuple[str, ...] = JOINT_NAMES):
     """/joint_commands message: torques [N·m] (force [N] for the prismatic joint1) in ``effort``."""
     return joint_state_msg(stamp, names=names, effort=effort)
@@ -250,6 +260,23 @@ def block_msg(block: SampleBlock):
         MultiArrayDimension(label='channels ' + ','.join(block.channels), size=c, stride=c),
     ], data_offset=0)
     return Float64MultiArray(layout=layout, data=_float_array(block.data.ravel()))
+
+
+def refill_block_msg(msg, t0_ns: int, data) -> None:
+    """Overwrite, in place, the start time [ns] and the samples of a Float64MultiArray built by
+    :func:`block_msg` (channels, period and the number of samples kept); cheaper than a new message."""
+    dims = msg.layout.dim
+    n, c = dims[0].size, dims[1].size
+    values = np.asarray(data, dtype=np.float64)
+    if values.shape != (n, c):
+        raise InvalidInput('data', values.shape, f'must be {n} samples × {c} channels, as the message was built')
+    if not np.isfinite(values).all():
+        raise InvalidInput('data', values, 'must be finite (no NaN or infinity)')
+    if not isinstance(t0_ns, (int, np.integer)) or not 0 <= t0_ns:
+        raise InvalidInput('t0_ns', t0_ns, 'must be an integer ≥ 0')
+    dt_ns = _SAMPLES_LABEL.fullmatch(dims[0].label)[2]
+    dims[0].label = f'samples t0_ns={int(t0_ns)} dt_ns={dt_ns}'
+    msg.data = _float_array(values.ravel())
 
 
 def block_from_msg(msg, *, channels: tuple[str, ...] | None = None) -> SampleBlock:

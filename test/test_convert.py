@@ -286,6 +286,28 @@ def test_refilled_wrench_and_effort_messages_read_back_the_new_values_and_refuse
         convert.refill_effort_msg(joints, 0, np.zeros(3))
 
 
+def test_refilled_joint_state_and_block_messages_read_back_the_new_values_and_refuse_bad_ones():
+    n = len(JOINT_NAMES)
+    joints = convert.joint_state_msg(0.0, position=np.zeros(n), velocity=np.zeros(n), effort=np.zeros(n))
+    convert.refill_joint_state_msg(joints, 6_000_000, position=np.arange(n) * 1.0, velocity=-np.ones(n),
+                                   effort=np.full(n, 2.0))
+    got = convert.joint_state_from_msg(joints, require=('position', 'velocity', 'effort'))
+    assert got.stamp == 0.006 and got.position.tolist() == list(range(n))
+    assert got.velocity.tolist() == [-1.0] * n and got.effort.tolist() == [2.0] * n
+    with pytest.raises(InvalidInput, match='velocity'):
+        convert.refill_joint_state_msg(joints, 0, position=np.zeros(n), velocity=np.full(n, math.inf),
+                                       effort=np.zeros(n))
+    block = convert.block_msg(convert.SampleBlock(t0_ns=10, dt_ns=2_000_000, channels=('a', 'b'),
+                                                  data=np.zeros((1, 2))))
+    convert.refill_block_msg(block, 2_000_010, np.array([[3.0, 4.0]]))
+    back = convert.block_from_msg(block)
+    assert (back.t0_ns, back.dt_ns, back.data.tolist()) == (2_000_010, 2_000_000, [[3.0, 4.0]])
+    for bad in (np.zeros((2, 2)), np.array([[math.nan, 0.0]])):
+        with pytest.raises(InvalidInput, match='data'):
+            convert.refill_block_msg(block, 0, bad)
+    assert convert.block_from_msg(block).data.tolist() == [[3.0, 4.0]]   # a refused refill changes nothing
+
+
 # --- serialised messages read from their CDR bytes (the loop's raw subscriptions) -----------------
 def _outcome(read):
     """What a reader makes of a message: its values, or the error it names (what, why)."""

@@ -52,7 +52,7 @@ from rclpy.clock import Clock, ClockType
 
 from .. import config, graph
 from ..convert import (joint_command_msg, joint_state_from_cdr, joint_state_from_msg, parse_controller_command,
-                       stamp_ns_from_cdr, stamp_to_ns, status_msg, trigger_from_msg, with_stamp_ns)
+                       refill_effort_msg, stamp_ns_from_cdr, stamp_to_ns, status_msg, trigger_from_msg)
 from ..core import control_defaults as defaults
 from ..core.arm_follower import ArmFollower
 from ..core.controller import Controller, ControllerConfig, ControllerInputs, ControllerOutput
@@ -261,6 +261,7 @@ class ControllerNode(RehabNode):
         # recorder's readers have matched *this writer*, but the recorder's side may match it later; a
         # reliable writer then resends what its history still holds (CI: one command missing from a
         # bag with depth 10). Volatile either way: a reader that matches later gets nothing old.
+        self._cmd_msg = joint_command_msg(0.0, np.zeros(N_JOINTS))   # refilled for each answer (cheaper)
         self._cmd_pub = self.create_publisher(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
                                               graph.JOINT_COMMANDS.qos.reader(lockstep=self.lockstep))
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
@@ -532,7 +533,8 @@ class ControllerNode(RehabNode):
     def _publish_command(self, stamp_ns: int, torque: np.ndarray) -> None:
         self.last_torque = np.asarray(torque, dtype=float)
         self._last_cmd_ns = stamp_ns
-        self._cmd_pub.publish(with_stamp_ns(joint_command_msg(0.0, self.last_torque), stamp_ns))
+        refill_effort_msg(self._cmd_msg, stamp_ns, self.last_torque)
+        self._cmd_pub.publish(self._cmd_msg)
 
     # -- lockstep ----------------------------------------------------------------------------------
     def _answer_ready(self, now: float) -> None:

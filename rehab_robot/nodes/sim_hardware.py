@@ -45,7 +45,8 @@ from rclpy.clock import Clock, ClockType
 from .. import graph
 from ..config import geometry_for_patient, load_emg_muscles, load_patient
 from ..convert import (SampleBlock, arm_pose_from_msg, arm_pose_msg, block_msg, clock_msg, joint_command_from_cdr,
-                       joint_state_msg, robot_description_msg, stamp_ns_from_cdr, stamp_to_ns, with_stamp_ns)
+                       joint_state_msg, refill_block_msg, refill_joint_state_msg, robot_description_msg,
+                       stamp_ns_from_cdr, stamp_to_ns, with_stamp_ns)
 from ..core.errors import ConfigurationError, InvalidInput
 from ..core.lockstep import InputRequirement, missing_inputs
 from ..core.loop_timing import LoopTiming
@@ -188,6 +189,7 @@ class SimHardware(RehabNode):
         self._published_at = 0.0
         self._started = False               # a first command has come
         self._first: list = []              # (publisher, msg) of tick 0, republished while holding
+        self._js_msg = self._force_msg = None   # the refilled /joint_states and /force/raw of ticks ≥ 1
         if s.lockstep:
             self._offset_ns = 0
             self._start_tick()
@@ -216,10 +218,18 @@ class SimHardware(RehabNode):
             sent.append((self._pub_pose, with_stamp_ns(
                 arm_pose_msg(0.0, sample.shoulder, sample.elbow, sample.wrist), stamp)))
         effort = self._plant.robot.saturate(self._applied)
-        sent.append((self._pub_js, with_stamp_ns(
-            joint_state_msg(0.0, position=sample.q, velocity=sample.v, effort=effort), stamp)))
-        sent.append((self._pub_force, block_msg(SampleBlock(
-            t0_ns=stamp, dt_ns=self.s.tick_ns, channels=graph.FORCE_SENSORS, data=sample.bridge[None, :]))))
+        if self._tick == 0 or self._js_msg is None:   # tick 0's messages are kept (repeated while holding)
+            js = with_stamp_ns(joint_state_msg(0.0, position=sample.q, velocity=sample.v, effort=effort), stamp)
+            force = block_msg(SampleBlock(t0_ns=stamp, dt_ns=self.s.tick_ns, channels=graph.FORCE_SENSORS,
+                                          data=sample.bridge[None, :]))
+            if self._tick > 0:
+                self._js_msg, self._force_msg = js, force
+        else:   # one message each, refilled: cheaper at 500 Hz (publish serialises at once)
+            js, force = self._js_msg, self._force_msg
+            refill_joint_state_msg(js, stamp, position=sample.q, velocity=sample.v, effort=effort)
+            refill_block_msg(force, stamp, sample.bridge[None, :])
+        sent.append((self._pub_js, js))
+        sent.append((self._pub_force, force))
         for publisher, msg in sent:
             publisher.publish(msg)
         self._publish_emg(sample, t_ns)
