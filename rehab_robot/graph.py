@@ -15,6 +15,12 @@ costs a few acknowledgements, not copies):
 * commands (/robot/joint_targets, /joint_commands) are VOLATILE depth 10: a restarted node is never
   handed a stale one, and a stray message cannot push the real one out of the reader's queue
   (readers pick by stamp);
+* every reliable volatile *writer* keeps WRITER_HISTORY (1000) samples (:meth:`QosSpec.publisher`), whatever
+  its readers' depth: a Fast DDS writer whose KEEP_LAST history is full of samples some reliable reader
+  has not acknowledged yet blocks each publish up to its max_blocking_time (100 ms) — measured here: the
+  simulator's publish calls blocked ~110 ms each, 330 ms for a tick's three, while a reader's process
+  was starved, and the controller latched a stale-input stop (none in five sessions with the deep
+  history, against about one in three without). Volatile still: a reader matching later gets nothing old;
 * in lockstep (sim time) the readers a step waits for queue LOCKSTEP_DEPTH deep (:meth:`QosSpec.reader`):
   only one step's messages are in flight, so the depth costs nothing, and a burst of invalid messages
   from another publisher cannot evict the valid one the step is waiting for;
@@ -70,12 +76,17 @@ class QosSpec:
             raise ValueError(f'QoS keep {self.keep!r} needs transient-local durability and depth ≤ keep ≤ 10000')
 
     def publisher(self):
-        """The rclpy ``QoSProfile`` for the publisher (its history is ``keep`` when set)."""
-        return self.to_rclpy(depth=self.keep)
+        """The rclpy ``QoSProfile`` for the publisher: its history is ``keep`` when set, WRITER_HISTORY for a
+        reliable volatile topic (module docstring: a full history of unacknowledged samples blocks
+        publish), else ``depth``."""
+        if self.keep is not None:
+            return self.to_rclpy(depth=self.keep)
+        if self.reliability is Reliability.RELIABLE and self.durability is Durability.VOLATILE:
+            return self.to_rclpy(depth=max(self.depth, WRITER_HISTORY))
+        return self.to_rclpy()
 
     def reader(self, *, lockstep: bool):
-        """The rclpy ``QoSProfile`` for a reader (or a writer whose late-matching readers must get
-        every message by reliable resend): ``depth``, or LOCKSTEP_DEPTH deep in lockstep (sim time)."""
+        """The rclpy ``QoSProfile`` for a reader: ``depth``, or LOCKSTEP_DEPTH deep in lockstep (sim time)."""
         return self.to_rclpy(depth=LOCKSTEP_DEPTH if lockstep else None)
 
     def to_rclpy(self, *, depth: int | None = None):
@@ -90,13 +101,16 @@ class QosSpec:
                         else DurabilityPolicy.VOLATILE))
 
     def describe(self) -> str:
-        """Short text for tables: ``reliable, volatile, depth 10``."""
-        kept = f' (publisher keeps {self.keep})' if self.keep else ''
+        """Short text for tables: ``reliable, volatile, depth 10 (publisher keeps 1000)``."""
+        keep = self.publisher().depth
+        kept = f' (publisher keeps {keep})' if keep != self.depth else ''
         return f'{self.reliability.value}, {self.durability.value}, depth {self.depth}{kept}'
 
 
 #: Depth of a lockstep reader's queue [messages] (QosSpec.reader): 2 s of /joint_states at 500 Hz.
 LOCKSTEP_DEPTH = 1000
+#: History of every reliable volatile writer [messages] (QosSpec.publisher): 2 s at 500 Hz.
+WRITER_HISTORY = 1000
 STREAM_QOS = QosSpec(reliability=Reliability.RELIABLE, durability=Durability.VOLATILE, depth=10)
 #: Commands: volatile, so a restarted node is never handed a stale command. Depth 10, not 1: with depth 1
 #: one stray publisher's message overwrites the real command in a busy reader's queue (seen: a garbage

@@ -66,3 +66,18 @@ def test_markdown_table_has_one_row_per_topic():
 def test_qos_depth_out_of_range_is_refused():
     with pytest.raises(ValueError):
         graph.QosSpec(reliability=graph.Reliability.RELIABLE, durability=graph.Durability.VOLATILE, depth=0)
+
+
+def test_reliable_volatile_writers_keep_a_deep_history_and_readers_keep_their_depth():
+    for spec in graph.TOPICS:
+        qos = spec.qos
+        writer = qos.publisher()
+        if qos.keep is not None:
+            assert writer.depth == qos.keep
+        elif qos.reliability is graph.Reliability.RELIABLE and qos.durability is graph.Durability.VOLATILE:
+            assert writer.depth == max(qos.depth, graph.WRITER_HISTORY), spec.name   # no blocking publish
+            assert writer.durability.name == 'VOLATILE'                            # nothing old for late joiners
+        else:
+            assert writer.depth == qos.depth
+        assert qos.reader(lockstep=False).depth == qos.depth
+    assert graph.JOINT_STATES.qos.publisher().depth == graph.WRITER_HISTORY == 1000

@@ -257,13 +257,13 @@ class ControllerNode(RehabNode):
         newest = () if self.lockstep else (JOINT_STATES, INTERACTION)
         qos = lambda name: (TOPIC[name].qos.to_rclpy(depth=1) if name in newest  # noqa: E731
                             else self.reader_qos(TOPIC[name]))
-        # Lockstep: a deep writer history too. The first answer waits until the simulator's and the
-        # recorder's readers have matched *this writer*, but the recorder's side may match it later; a
-        # reliable writer then resends what its history still holds (CI: one command missing from a
-        # bag with depth 10). Volatile either way: a reader that matches later gets nothing old.
+        # The writer's deep history (graph.QosSpec.publisher) also serves lockstep: the first answer waits
+        # until the simulator's and the recorder's readers have matched *this writer*, but the recorder's
+        # side may match it later; a reliable writer then resends what its history still holds (CI: one
+        # command missing from a bag with depth 10). Volatile: a reader that matches later gets nothing old.
         self._cmd_msg = joint_command_msg(0.0, np.zeros(N_JOINTS))   # refilled for each answer (cheaper)
         self._cmd_pub = self.create_publisher(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name,
-                                              graph.JOINT_COMMANDS.qos.reader(lockstep=self.lockstep))
+                                              graph.JOINT_COMMANDS.qos.publisher())
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
                                                  graph.CONTROLLER_STATUS.qos.publisher())
         # The two 500 Hz inputs are taken raw and read from their bytes (convert: ~80 µs less per message).

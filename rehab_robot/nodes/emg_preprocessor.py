@@ -154,9 +154,9 @@ class EmgPreprocessor(RehabNode):
         self._faults = (ChannelFault.OK,) * self._pipeline.n_channels
 
         self._pub_envelope = self.create_publisher(graph.EMG_ENVELOPE.msg_class(), graph.EMG_ENVELOPE.name,
-                                                   graph.EMG_ENVELOPE.qos.to_rclpy())
+                                                   graph.EMG_ENVELOPE.qos.publisher())
         self._pub_trigger = self.create_publisher(graph.EMG_TRIGGER.msg_class(), graph.EMG_TRIGGER.name,
-                                                  graph.EMG_TRIGGER.qos.to_rclpy())
+                                                  graph.EMG_TRIGGER.qos.publisher())
         self._pub_status = self.create_publisher(graph.EMG_STATUS.msg_class(), graph.EMG_STATUS.name,
                                                  graph.EMG_STATUS.qos.publisher())
         # Sim time (lockstep): nothing waits for this node in passive mode, so the simulator can run ahead;

@@ -130,10 +130,10 @@ class ForceSensorDriver(RehabNode):
         self._status_stamp_ns = 0
         self._n_samples = self._n_tau = 0
 
-        self._pub_wrench = [self.create_publisher(t.msg_class(), t.name, t.qos.to_rclpy())
+        self._pub_wrench = [self.create_publisher(t.msg_class(), t.name, t.qos.publisher())
                             for t in graph.FORCE_SENSOR_TOPICS]
         tau = graph.FORCE_INTERACTION_TORQUE
-        self._pub_tau = self.create_publisher(tau.msg_class(), tau.name, tau.qos.to_rclpy())
+        self._pub_tau = self.create_publisher(tau.msg_class(), tau.name, tau.qos.publisher())
         self._pub_status = self.create_publisher(graph.FORCE_STATUS.msg_class(), graph.FORCE_STATUS.name,
                                                  graph.FORCE_STATUS.qos.publisher())
         self.create_subscription(graph.ROBOT_DESCRIPTION.msg_class(), graph.ROBOT_DESCRIPTION.name,

@@ -97,7 +97,7 @@ class HumanRobotIk(RehabNode):
         self.counts: Counter[str] = Counter()
         self.add_post_set_parameters_callback(self._apply_change)
         self._pub = self.create_publisher(graph.ROBOT_JOINT_TARGETS.msg_class(), graph.ROBOT_JOINT_TARGETS.name,
-                                          graph.ROBOT_JOINT_TARGETS.qos.to_rclpy())
+                                          graph.ROBOT_JOINT_TARGETS.qos.publisher())
         self.create_subscription(graph.HUMAN_ARM_POSE.msg_class(), graph.HUMAN_ARM_POSE.name, self._on_pose,
                                  self.reader_qos(graph.HUMAN_ARM_POSE))
         self.get_logger().info(

@@ -157,7 +157,7 @@ class SimHardware(RehabNode):
         self._plant = build_plant(s)
         self._plant.brakes_engaged = True   # held by its brakes until the controller commands it
         self._follow = s.intent is Intent.FOLLOWING
-        qos = {t.name: t.qos.to_rclpy() for t in graph.TOPICS}
+        qos = {t.name: t.qos.publisher() for t in graph.TOPICS}
         pub = lambda t: self.create_publisher(t.msg_class(), t.name, qos[t.name])  # noqa: E731
         self._pub_js, self._pub_force = pub(graph.JOINT_STATES), pub(graph.FORCE_RAW)
         self._pub_emg, self._pub_pose = pub(graph.EMG_RAW), pub(graph.SIM_HUMAN_POSE)
