@@ -16,11 +16,12 @@ costs a few acknowledgements, not copies):
   handed a stale one, and a stray message cannot push the real one out of the reader's queue
   (readers pick by stamp);
 * every reliable volatile *writer* keeps WRITER_HISTORY (1000) samples (:meth:`QosSpec.publisher`), whatever
-  its readers' depth: a Fast DDS writer whose KEEP_LAST history is full of samples some reliable reader
-  has not acknowledged yet blocks each publish up to its max_blocking_time (100 ms) — measured here: the
-  simulator's publish calls blocked ~110 ms each, 330 ms for a tick's three, while a reader's process
-  was starved, and the controller latched a stale-input stop (none in five sessions with the deep
-  history, against about one in three without). Volatile still: a reader matching later gets nothing old;
+  its readers' depth. Measured here with depth 10: the simulator's publish calls blocked ~110 ms each
+  (Fast DDS's max_blocking_time is 100 ms), 330 ms for a tick's three, just after the loop started — a
+  stale-input stop at the controller; with the deep history no publish blocked in the loop in 11
+  instrumented sessions. The trigger inside Fast DDS is not established (a reader whose process is
+  stopped does not reproduce it; CPU-starved readers under load were there each time). Volatile still:
+  a reader matching later gets nothing old;
 * in lockstep (sim time) the readers a step waits for queue LOCKSTEP_DEPTH deep (:meth:`QosSpec.reader`):
   only one step's messages are in flight, so the depth costs nothing, and a burst of invalid messages
   from another publisher cannot evict the valid one the step is waiting for;
@@ -77,8 +78,8 @@ class QosSpec:
 
     def publisher(self):
         """The rclpy ``QoSProfile`` for the publisher: its history is ``keep`` when set, WRITER_HISTORY for a
-        reliable volatile topic (module docstring: a full history of unacknowledged samples blocks
-        publish), else ``depth``."""
+        reliable volatile topic (module docstring: with depth 10, publish calls blocked ~110 ms), else
+        ``depth``."""
         if self.keep is not None:
             return self.to_rclpy(depth=self.keep)
         if self.reliability is Reliability.RELIABLE and self.durability is Durability.VOLATILE:
