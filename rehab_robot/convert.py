@@ -159,20 +159,14 @@ def joint_state_from_msg(msg, *, names: tuple[str, ...] = JOINT_NAMES,
     Raises InvalidInput for unknown, missing or duplicate names, arrays whose length is neither
     0 nor len(name), a required field left empty, or non-finite values.
     """
-    return _joint_sample(stamp_to_ns(msg.header.stamp), msg.name, (msg.position, msg.velocity, msg.effort),
-                         names=names, require=require)
-
-
-def _joint_sample(stamp_ns: int, got_names, arrays, *, names: tuple[str, ...],
-                  require: tuple[str, ...]) -> JointSample:
-    """joint_state_from_msg's checks, on the message's names and its (position, velocity, effort)."""
-    if tuple(got_names) == names:
+    if tuple(msg.name) == names:
         got, order = names, None         # the common case: the publisher's order is ours
     else:
-        got = _names('name', got_names, names)
+        got = _names('name', msg.name, names)
         order = [got.index(n) for n in names]
     fields = {}
-    for field, values in zip(('position', 'velocity', 'effort'), arrays):
+    for field in ('position', 'velocity', 'effort'):
+        values = getattr(msg, field)
         if len(values) == 0:
             if field in require:
                 raise InvalidInput(field, [], f'must hold {len(names)} values')
@@ -180,7 +174,7 @@ def _joint_sample(stamp_ns: int, got_names, arrays, *, names: tuple[str, ...],
             continue
         vec = _vector(field, values, len(got))
         fields[field] = vec.copy() if order is None else vec[order]
-    return JointSample(stamp=stamp_ns / NS_PER_S, names=tuple(names), **fields)
+    return JointSample(stamp=stamp_to_seconds(msg.header.stamp), names=tuple(names), **fields)
 
 
 def refill_effort_msg(msg, stamp_ns: int, effort) -> None:
@@ -281,28 +275,22 @@ def refill_block_msg(msg, t0_ns: int, data) -> None:
 
 def block_from_msg(msg, *, channels: tuple[str, ...] | None = None) -> SampleBlock:
     """The sample block a Float64MultiArray carries, columns reordered to ``channels`` when given."""
-    return _block([(d.label, d.size, d.stride) for d in msg.layout.dim], msg.layout.data_offset,
-                  np.frombuffer(msg.data, dtype=np.float64), channels=channels)
-
-
-def _block(dims: list[tuple[str, int, int]], data_offset: int, values: np.ndarray, *,
-           channels: tuple[str, ...] | None) -> SampleBlock:
-    """block_from_msg's checks, on the layout's (label, size, stride) dimensions and the flat data."""
+    dims = msg.layout.dim
     if len(dims) != 2:
         raise InvalidInput('layout.dim', len(dims), 'must have 2 dimensions (samples, channels)')
-    match = _SAMPLES_LABEL.fullmatch(dims[0][0])
+    match = _SAMPLES_LABEL.fullmatch(dims[0].label)
     if match is None:
-        raise InvalidInput('layout.dim[0].label', dims[0][0], "must be 'samples t0_ns=<int> dt_ns=<int>'")
-    if not dims[1][0].startswith('channels '):
-        raise InvalidInput('layout.dim[1].label', dims[1][0], "must be 'channels <name>,<name>,…'")
-    names = tuple(dims[1][0][len('channels '):].split(','))
-    (_, n, n_stride), (_, c, c_stride) = dims
-    if c != len(names) or c_stride != c or n_stride != n * c or data_offset != 0:
-        raise InvalidInput('layout', list(dims),
+        raise InvalidInput('layout.dim[0].label', dims[0].label, "must be 'samples t0_ns=<int> dt_ns=<int>'")
+    if not dims[1].label.startswith('channels '):
+        raise InvalidInput('layout.dim[1].label', dims[1].label, "must be 'channels <name>,<name>,…'")
+    names = tuple(dims[1].label[len('channels '):].split(','))
+    n, c = dims[0].size, dims[1].size
+    if c != len(names) or dims[1].stride != c or dims[0].stride != n * c or msg.layout.data_offset != 0:
+        raise InvalidInput('layout', [(d.label, d.size, d.stride) for d in dims],
                            f'inconsistent sizes/strides for {len(names)} named channels, data_offset 0')
-    if len(values) != n * c:
-        raise InvalidInput('data', len(values), f'must hold {n} × {c} = {n * c} values')
-    data = values.reshape(n, c) if n * c else np.empty((0, c))
+    if len(msg.data) != n * c:
+        raise InvalidInput('data', len(msg.data), f'must hold {n} × {c} = {n * c} values')
+    data = np.frombuffer(msg.data, dtype=np.float64).reshape(n, c) if n * c else np.empty((0, c))
     block = SampleBlock(t0_ns=int(match[1]), dt_ns=int(match[2]), channels=names, data=data)
     if channels is None:
         return block
@@ -588,144 +576,11 @@ def parse_thresholds(text: str) -> dict[str, float]:
 
 
 def header_stamp_ns(raw: bytes) -> int:
-    """header.stamp [ns] of a serialised message whose first field is a std_msgs/Header, without
-    deserialising it (CDR: 4 bytes encapsulation, then int32 sec, uint32 nanosec, little endian as
-    Fast DDS writes it): what a raw subscription can afford at 500 Hz."""
-    sec, nsec = struct.unpack_from('<iI', raw, 4)
-    return sec * 1_000_000_000 + nsec
-
-
-# ----------------------------------------------------------------------- serialised messages (raw)
-# The loop's 500 Hz topics are taken raw (rclpy's ``raw=True``) and read here from their CDR bytes:
-# building the Python message and checking it cost ~80 µs per message more at the reader (measured, a
-# 500 Hz JointState on the EventsExecutor: 271 µs per message against 189 µs read here), and the loop
-# has ~2500 such deliveries a second. What is read is checked by the functions the *_from_msg ones use,
-# so a message is accepted or refused, with the same error, either way; bytes in another encoding than
-# the little-endian CDR Fast DDS writes here go through rclpy's deserialiser.
-
-_CDR_LE = b'\x00\x01'
-_U32 = struct.Struct('<I')
-_STAMP = struct.Struct('<iI')
-
-
-class _CdrReader:
-    """Little-endian (X)CDR1 fields in order; alignment counts from the payload after the 4-byte header."""
-    __slots__ = ('raw', 'at')
-
-    def __init__(self, raw: bytes, at: int):
-        self.raw, self.at = raw, at
-
-    def _align(self, n: int) -> None:
-        self.at = 4 + ((self.at - 4 + n - 1) & -n)
-
-    def u32(self) -> int:
-        self._align(4)
-        value = _U32.unpack_from(self.raw, self.at)[0]
-        self.at += 4
-        return value
-
-    def string(self) -> str:
-        n = self.u32()                   # bytes with the terminating NUL
-        if n == 0 or self.at + n > len(self.raw) or self.raw[self.at + n - 1] != 0:
-            raise ValueError('bad string')
-        text = self.raw[self.at:self.at + n - 1].decode('utf-8')
-        self.at += n
-        return text
-
-    def doubles(self) -> np.ndarray:
-        n = self.u32()
-        if n == 0:
-            return np.empty(0)
-        self._align(8)
-        values = np.frombuffer(self.raw, dtype='<f8', count=n, offset=self.at)
-        self.at += 8 * n
-        return values
-
-
-def _deserialised(raw: bytes, type_name: str):
-    """rclpy's deserialiser, for bytes the fast readers do not read (another encoding)."""
-    from rclpy.serialization import deserialize_message
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64MultiArray, Header
-    types = {'sensor_msgs/msg/JointState': JointState, 'std_msgs/msg/Float64MultiArray': Float64MultiArray,
-             'std_msgs/msg/Header': Header}
-    try:
-        return deserialize_message(raw, types[type_name])
-    except Exception as exc:  # noqa: BLE001 - whatever the typesupport says, the bytes are no such message
-        raise InvalidInput('message', f'{len(raw)} bytes', f'not a serialised {type_name}: {exc}') from None
-
-
-def _malformed(raw: bytes, type_name: str) -> InvalidInput:
-    return InvalidInput('message', f'{len(raw)} bytes', f'truncated or malformed CDR for {type_name}')
-
-
-def stamp_ns_from_cdr(raw: bytes) -> int:
-    """header.stamp [ns] of a serialised message whose first field is a std_msgs/Header, checked as
-    :func:`stamp_to_ns` checks a stamp."""
-    if raw[:2] != _CDR_LE:
-        return stamp_to_ns(_deserialised(raw, 'std_msgs/msg/Header').stamp)   # a Header comes first
-    try:
-        sec, nanosec = _STAMP.unpack_from(raw, 4)
-    except struct.error:
-        raise _malformed(raw, 'a stamped message') from None
-    if not 0 <= nanosec < NS_PER_S:
-        raise InvalidInput('stamp.nanosec', nanosec, f'must be within [0, {NS_PER_S})')
+    """header.stamp [ns] of a serialised message whose first field is a std_msgs/Header, read from its
+    bytes without deserialising it (int32 sec, uint32 nanosec after the 4-byte CDR encapsulation header,
+    in the byte order it names: odd id = little endian), unchecked: for ordering and picking (the session
+    monitor, the /tf derivation)."""
+    if len(raw) < 12:
+        raise InvalidInput('CDR message', f'{len(raw)} bytes', 'is too short to hold a header stamp')
+    sec, nanosec = struct.unpack_from('<iI' if raw[1] & 1 else '>iI', raw, 4)
     return sec * NS_PER_S + nanosec
-
-
-def joint_state_from_cdr(raw: bytes, *, names: tuple[str, ...] = JOINT_NAMES,
-                         require: tuple[str, ...] = ('position',)) -> JointSample:
-    """:func:`joint_state_from_msg` for a serialised ``sensor_msgs/JointState`` (same checks, same errors)."""
-    if raw[:2] != _CDR_LE:
-        return joint_state_from_msg(_deserialised(raw, 'sensor_msgs/msg/JointState'), names=names, require=require)
-    stamp_ns = stamp_ns_from_cdr(raw)
-    try:
-        cdr = _CdrReader(raw, 12)
-        cdr.string()                                           # header.frame_id (joint states have none)
-        got = _cdr_names(cdr, names)
-        arrays = (cdr.doubles(), cdr.doubles(), cdr.doubles())
-    except (struct.error, ValueError, IndexError, UnicodeDecodeError):
-        raise _malformed(raw, 'sensor_msgs/JointState') from None
-    return _joint_sample(stamp_ns, got, arrays, names=names, require=require)
-
-
-def joint_command_from_cdr(raw: bytes, *, names: tuple[str, ...] = JOINT_NAMES) -> JointSample:
-    """:func:`joint_command_from_msg` for a serialised /joint_commands message."""
-    return joint_state_from_cdr(raw, names=names, require=('effort',))
-
-
-_ENCODED_NAMES: dict[tuple[str, ...], tuple[bytes, ...]] = {}
-
-
-def _cdr_names(cdr: _CdrReader, names: tuple[str, ...]) -> tuple[str, ...] | list[str]:
-    """The name sequence; ``names`` itself when it is exactly that (compared as bytes: no decoding)."""
-    raw, count = cdr.raw, cdr.u32()
-    expected = _ENCODED_NAMES.get(names)
-    if expected is None:
-        expected = _ENCODED_NAMES[names] = tuple(n.encode('utf-8') for n in names)
-    got, at = [], cdr.at
-    for _ in range(count):
-        at = 4 + ((at - 4 + 3) & -4)
-        n = _U32.unpack_from(raw, at)[0]
-        if n == 0 or raw[at + 3 + n] != 0:
-            raise ValueError('bad string')
-        got.append(raw[at + 4:at + 3 + n])
-        at += 4 + n
-    cdr.at = at
-    if tuple(got) == expected:
-        return names
-    return [g.decode('utf-8') for g in got]
-
-
-def block_from_cdr(raw: bytes, *, channels: tuple[str, ...] | None = None) -> SampleBlock:
-    """:func:`block_from_msg` for a serialised ``std_msgs/Float64MultiArray`` (same checks, same errors)."""
-    if raw[:2] != _CDR_LE:
-        return block_from_msg(_deserialised(raw, 'std_msgs/msg/Float64MultiArray'), channels=channels)
-    try:
-        cdr = _CdrReader(raw, 4)
-        dims = [(cdr.string(), cdr.u32(), cdr.u32()) for _ in range(cdr.u32())]
-        data_offset = cdr.u32()
-        values = cdr.doubles()
-    except (struct.error, ValueError, IndexError, UnicodeDecodeError):
-        raise _malformed(raw, 'std_msgs/Float64MultiArray') from None
-    return _block(dims, data_offset, values, channels=channels)

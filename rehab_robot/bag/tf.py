@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,6 +34,7 @@ import yaml
 from rosbags.typesys import Stores, get_typestore
 
 from .. import graph
+from ..convert import header_stamp_ns   # read from the bytes: only the picked samples are deserialised
 from ..core.errors import InvalidInput, RehabRobotError
 from ..core.tf_tree import TfTree, Transform
 from ..graph import Durability, QosSpec, Reliability
@@ -220,18 +220,6 @@ def _write_all(writer: BagWriter, bag_dir: Path, topics: dict[str, str], qos: di
         gate.take(stamp_ns)
         writer.write(TF_TOPIC, m.timestamp_ns, serialize_tf(store, transforms, stamp_ns))
         result.tf_messages += 1
-
-
-def header_stamp_ns(cdr: bytes) -> int:
-    """header.stamp [ns] of a serialized message whose first field is a std_msgs/Header.
-
-    Read straight from the bytes (int32 sec, uint32 nanosec after the 4-byte CDR encapsulation
-    header) so only the samples picked for /tf are deserialized.
-    """
-    if len(cdr) < 12:
-        raise InvalidInput('CDR message', f'{len(cdr)} bytes', 'is too short to hold a header stamp')
-    sec, nanosec = struct.unpack_from('<iI' if cdr[1] & 1 else '>iI', cdr, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def tf_message(store, transforms, stamp_ns: int):

@@ -51,8 +51,8 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 
 from .. import config, graph
-from ..convert import (joint_command_msg, joint_state_from_cdr, joint_state_from_msg, parse_controller_command,
-                       refill_effort_msg, stamp_ns_from_cdr, stamp_to_ns, status_msg, trigger_from_msg)
+from ..convert import (joint_command_msg, joint_state_from_msg, parse_controller_command, refill_effort_msg,
+                       stamp_to_ns, status_msg, trigger_from_msg)
 from ..core import control_defaults as defaults
 from ..core.arm_follower import ArmFollower
 from ..core.controller import Controller, ControllerConfig, ControllerInputs, ControllerOutput
@@ -67,7 +67,7 @@ from ..core.safe_hold import hold_torque
 from ..core.safety import InputAges, RearmRefused, SafetyConfig
 from .node_help import help_requested, usage
 from .runtime import ParamSpec, RehabNode, run_node
-from .scheduling import freeze_heap
+from .heap import freeze_heap
 
 OK, WARN, ERROR = 0, 1, 2
 NS = 1_000_000_000
@@ -75,8 +75,8 @@ NS = 1_000_000_000
 SLOW_STEP_S = 0.01
 #: Real time: the first answer waits until /joint_states has come this long [s] without a gap over
 #: ``joint_state_timeout`` (a robot whose state stream is not yet regular is not started). Seen: the
-#: simulator blocked 330 ms in its first publishes while the graph's DDS endpoints were still matching
-#: (Fast DDS shared-memory ports), just after the controller's first answer — a stop at once.
+#: simulator's first publishes blocking ~300 ms (inside Fast DDS, cause not established) just after the
+#: controller's first answer — a stop at once.
 START_STEADY_S = 0.5
 #: Input names (status counters, lockstep requirements) → their topics.
 JOINT_STATES, INTERACTION, TARGETS, TRIGGERS, COMMAND, DESCRIPTION = (
@@ -266,9 +266,7 @@ class ControllerNode(RehabNode):
                                               graph.JOINT_COMMANDS.qos.publisher())
         self._status_pub = self.create_publisher(graph.CONTROLLER_STATUS.msg_class(), graph.CONTROLLER_STATUS.name,
                                                  graph.CONTROLLER_STATUS.qos.publisher())
-        # The two 500 Hz inputs are taken raw and read from their bytes (convert: ~80 µs less per message).
-        self._subs = {name: self.create_subscription(TOPIC[name].msg_class(), TOPIC[name].name, callback, qos(name),
-                                                     raw=name in (JOINT_STATES, INTERACTION))
+        self._subs = {name: self.create_subscription(TOPIC[name].msg_class(), TOPIC[name].name, callback, qos(name))
                       for name, callback in ((JOINT_STATES, self._on_joint_states), (INTERACTION, self._on_interaction),
                                              (TARGETS, self._on_targets), (TRIGGERS, self._on_triggers),
                                              (DESCRIPTION, self._on_robot_description), (COMMAND, self._on_command))}
@@ -287,17 +285,17 @@ class ControllerNode(RehabNode):
         self._publish_status()
 
     # -- inputs ----------------------------------------------------------------------------------
-    def _on_joint_states(self, raw: bytes) -> None:
+    def _on_joint_states(self, msg) -> None:
         now = time.monotonic()
         try:
-            stamp_ns = stamp_ns_from_cdr(raw)
+            stamp_ns = stamp_to_ns(msg.header.stamp)
         except InvalidInput as exc:
             self._reject(JOINT_STATES, exc)
             self._report_invalid_joint_state()
             return
         new = self._last_js_ns is None or stamp_ns > self._last_js_ns
         try:
-            sample = joint_state_from_cdr(raw, require=('position', 'velocity'))
+            sample = joint_state_from_msg(msg, require=('position', 'velocity'))
         except InvalidInput as exc:
             self._reject(JOINT_STATES, exc)
             if new:   # answer it (lockstep waits for that stamp) with the command already in force
@@ -337,21 +335,20 @@ class ControllerNode(RehabNode):
             self._publish_command(stamp_ns, self.last_torque)
         # else: still waiting for its inputs (lockstep); it will be answered once
 
-    def _on_interaction(self, raw: bytes) -> None:
-        self._accept(INTERACTION, lambda: (stamp_ns_from_cdr(raw),
-                                           joint_state_from_cdr(raw, require=('effort',)).effort))
+    def _on_interaction(self, msg) -> None:
+        self._accept(INTERACTION, msg, lambda m: joint_state_from_msg(m, require=('effort',)).effort)
 
     def _on_targets(self, msg) -> None:
-        self._accept(TARGETS, lambda: (stamp_to_ns(msg.header.stamp), self._targets_from_msg(msg)))
+        self._accept(TARGETS, msg, self._targets_from_msg)
 
     def _on_triggers(self, msg) -> None:
-        self._accept(TRIGGERS, lambda: (stamp_to_ns(msg.header.stamp), self._triggers_from_msg(msg)))
+        self._accept(TRIGGERS, msg, self._triggers_from_msg)
 
-    def _accept(self, name: str, read) -> None:
-        """Keep an input's ``read()`` = (stamp [ns], value) unless it raises or repeats or goes back in time."""
+    def _accept(self, name: str, msg, parse) -> None:
         now = time.monotonic()
         try:
-            stamp_ns, value = read()
+            stamp_ns = stamp_to_ns(msg.header.stamp)
+            value = parse(msg)
             last = self.streams[name].latest
             if last is not None and stamp_ns == last.stamp_ns and _same(value, last.value):
                 # a repeat (the start: the graph re-sends its first messages for late joiners)
@@ -396,7 +393,7 @@ class ControllerNode(RehabNode):
         self.model, self._urdf = model, msg.data
         self.controller = Controller(self.config, gravity=model.gravity_torque, dynamics=model.inverse_dynamics,
                                      follower=self.follower, mass_matrix=model.mass_matrix)
-        freeze_heap()   # the model is start-up: out of the collector's walks (nodes/scheduling.py)
+        freeze_heap()   # the model is start-up: out of the collector's walks (nodes/heap.py)
         self.get_logger().info(f'model from /robot_description ({model.n} joints): gravity compensation on')
         self._update_status()
         if self.lockstep:
@@ -431,14 +428,11 @@ class ControllerNode(RehabNode):
             # robot's) fail-safe brakes, and the column would drop until the model came.
             self._update_status()
             return
-        if not self._armed_ready():
-            if not self.lockstep and self.answered == 0:
-                self._update_status()   # real-time start-up: brakes on until armed (module docstring)
-                return
-            self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
-            self._update_status()
+        if not self.lockstep and self.answered == 0 and not self._start_real_time_loop(now):
+            self._update_status()   # real-time start-up: no command, the robot on its brakes (module docstring)
             return
-        if self.answered == 0 and not self.lockstep and not self._start_real_time_loop(now):
+        if not self._armed_ready():   # lockstep only (real time does not answer before it is armed)
+            self._publish_command(js.stamp_ns, self._unarmed_torque(js.value))
             self._update_status()
             return
         self._maybe_start_mode(js.stamp_ns, now)
@@ -465,14 +459,14 @@ class ControllerNode(RehabNode):
         self._note_transitions(out)
 
     def _start_real_time_loop(self, now: float) -> bool:
-        """Real time, before the first answer: False while /joint_states has not been regular for
-        START_STEADY_S, or while the newest τ is older than the core's limit (a τ
+        """Real time, before the first answer: False while not armed, while /joint_states has not been regular
+        for START_STEADY_S, or while the newest τ is older than the core's limit (a τ
         from before a start-up pause — seen: 59 ms — would latch stale_interaction at the first step; the
         simulator repeats its first state until it is answered). When True, the calibration window starts
         now, with the loop, not with the first state heard: a simulator holding at t = 0 stamped that state
         seconds ago (seen: 2.5 s, and passive mode started without any rest). Stamps are the system clock
         here, as is the node clock."""
-        if now - self._js_steady_since < START_STEADY_S:
+        if not self._armed_ready() or now - self._js_steady_since < START_STEADY_S:
             return False
         if now - self.streams[INTERACTION].latest.received > self.config.safety.max_age_interaction:
             return False

@@ -42,8 +42,8 @@ import numpy as np
 from std_srvs.srv import Trigger
 
 from .. import graph
-from ..convert import (block_from_cdr, joint_state_from_cdr, joint_state_msg, ns_to_stamp, refill_effort_msg,
-                       refill_wrench_msg, stamp_ns_from_cdr, status_msg, wrench_msg)
+from ..convert import (block_from_msg, joint_state_from_msg, joint_state_msg, ns_to_stamp, refill_effort_msg,
+                       refill_wrench_msg, stamp_to_ns, status_msg, wrench_msg)
 from ..core.dh import JOINT_NAMES
 from ..core.errors import ConfigurationError, InvalidInput
 from ..core.exo_model import ExoModel
@@ -55,7 +55,7 @@ from ..core.stamped_history import StampedHistory
 from .node_help import help_requested, usage
 from .rejection import describe_invalid
 from .runtime import ParamSpec, RehabNode, run_node
-from .scheduling import freeze_heap
+from .heap import freeze_heap
 
 NODE_NAME = 'force_sensor_driver'
 #: 1000 messages/s in: EventsExecutor (through run_node's spin_once loop) costs ~0.6× the CPU of the
@@ -138,11 +138,10 @@ class ForceSensorDriver(RehabNode):
                                                  graph.FORCE_STATUS.qos.publisher())
         self.create_subscription(graph.ROBOT_DESCRIPTION.msg_class(), graph.ROBOT_DESCRIPTION.name,
                                  self._on_description, graph.ROBOT_DESCRIPTION.qos.to_rclpy())
-        # Both 500 Hz inputs taken raw and read from their bytes (convert: ~80 µs less per message).
         self.create_subscription(graph.JOINT_STATES.msg_class(), graph.JOINT_STATES.name, self._on_joint_state,
-                                 self.reader_qos(graph.JOINT_STATES), raw=True)
+                                 self.reader_qos(graph.JOINT_STATES))
         self.create_subscription(graph.FORCE_RAW.msg_class(), graph.FORCE_RAW.name, self._on_raw,
-                                 self.reader_qos(graph.FORCE_RAW), raw=True)
+                                 self.reader_qos(graph.FORCE_RAW))
         self.create_service(Trigger, '~/tare', self._on_tare)
         self._publish_status(None)
 
@@ -175,15 +174,15 @@ class ForceSensorDriver(RehabNode):
             self.get_logger().error(f'/robot_description refused, keeping the previous model: {exc}')
             return
         self._model = model
-        freeze_heap()   # the model is start-up: out of the collector's walks (nodes/scheduling.py)
+        freeze_heap()   # the model is start-up: out of the collector's walks (nodes/heap.py)
         self.get_logger().info(f'robot model from /robot_description ({model.n} joints)')
         self._publish_status(None)
         self._try_torque(final=False)
 
-    def _on_joint_state(self, raw: bytes) -> None:
+    def _on_joint_state(self, msg) -> None:
         try:
-            sample = joint_state_from_cdr(raw, names=JOINT_NAMES)
-            stamp = stamp_ns_from_cdr(raw)
+            sample = joint_state_from_msg(msg, names=JOINT_NAMES)
+            stamp = stamp_to_ns(msg.header.stamp)
         except InvalidInput as exc:
             self._drop('joint_states', f'/joint_states dropped: {describe_invalid(exc)}')
             return
@@ -220,9 +219,9 @@ class ForceSensorDriver(RehabNode):
         self.warn_throttled(key, text)
         self._publish_status(None)
 
-    def _on_raw(self, raw: bytes) -> None:
+    def _on_raw(self, msg) -> None:
         try:
-            block = block_from_cdr(raw, channels=SENSOR_NAMES)
+            block = block_from_msg(msg, channels=SENSOR_NAMES)
             if block.dt_ns != self._dt_ns:
                 raise InvalidInput('dt_ns', block.dt_ns, f'the sample period must be {self._dt_ns} ns '
                                                          f'(sample_rate {self._values["sample_rate"]:g} Hz)')

@@ -9,6 +9,8 @@ from __future__ import annotations
 import inspect
 import sys
 
+from .runtime import COMMON_PARAMS
+
 
 def help_requested(argv: list[str] | None = None) -> bool:
     """True when ``-h``/``--help`` comes before any ``--ros-args``."""
@@ -22,7 +24,6 @@ def usage(executable: str, doc: str, specs) -> str:
     """The help text: command line, the module docstring, one line per ParamSpec."""
     lines = [f'usage: {executable} [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] '
              '[-r __node:=NAME] ...]', '', inspect.cleandoc(doc or ''), '', 'parameters:']
-    from .runtime import COMMON_PARAMS
     for s in (*specs, *COMMON_PARAMS):
         bounds = f' [{s.lo}, {s.hi}]' if s.lo is not None or s.hi is not None else ''
         choices = f' one of {", ".join(s.choices)}' if s.choices else ''

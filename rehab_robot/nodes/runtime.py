@@ -34,7 +34,8 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from ..core.errors import ConfigurationError, InvalidInput
-from .scheduling import MAX_PRIORITY, freeze_heap, set_fifo_priority
+from .heap import freeze_heap
+from .scheduling import MAX_PRIORITY, set_fifo_priority
 
 EXIT_OK = 0
 #: The log line a node writes at close with its publish counts: this prefix, then JSON {topic: count}.
@@ -102,7 +103,7 @@ class ParamSpec:
 COMMON_PARAMS = (
     ParamSpec(name='realtime_priority', default=0, lo=0, hi=MAX_PRIORITY, read_only=True,
               description='SCHED_FIFO priority of the whole process (1-99; 0: normal scheduler). The session '
-                          'sets it for the loop\'s nodes in real time (nodes/scheduling.py)'),
+                          'sets it for the loop\'s nodes in real time (nodes/heap.py)'),
 )
 
 
@@ -277,7 +278,7 @@ def run_node(factory: Callable[..., RehabNode], args: list[str] | None = None, *
         node = _build(factory, context)
         spinner = make_executor(executor, context)
         spinner.add_node(node)
-        freeze_heap()   # start-up's objects out of the collector's walks (nodes/scheduling.py)
+        freeze_heap()   # start-up's objects out of the collector's walks (nodes/heap.py)
         while stop.signal is None and context.ok() and not getattr(node, 'done', False):
             spinner.spin_once(timeout_sec=spin_period)
         if stop.signal is not None and context.ok():

@@ -10,16 +10,9 @@ the executor were started by ``rclpy.init`` before any parameter could be read, 
 later inherit the policy of the thread that starts them. The kernel's RT throttling
 (``/proc/sys/kernel/sched_rt_runtime_us``, 95 % by default) keeps a runaway FIFO thread from taking a
 whole machine.
-
-The cyclic garbage collector is the other pause: a full (generation 2) collection walks every object
-the process holds, and a node with Pinocchio, SciPy and rclpy loaded holds a lot. Measured in a
-real-time session: 44-68 ms full collections in sim_hardware, each one a stale /joint_states at the
-controller (50 ms limit). :func:`freeze_heap` after start-up takes what start-up built out of the
-collector's walks, so a full collection walks only what the loop created since.
 """
 from __future__ import annotations
 
-import gc
 import os
 from pathlib import Path
 
@@ -58,13 +51,3 @@ def fifo_priority(pid: int = 0) -> int:
     if os.sched_getscheduler(pid) != os.SCHED_FIFO:
         return 0
     return os.sched_getparam(pid).sched_priority
-
-
-def freeze_heap() -> int:
-    """Collect garbage, then move every object alive now to the collector's permanent generation
-    (``gc.freeze``): later collections, full ones included, skip them. Call it once start-up (or a late
-    start-up step such as building a model) is over; refcounting still frees frozen objects, and the
-    collector keeps working on everything created later. Returns how many objects are frozen in all."""
-    gc.collect()
-    gc.freeze()
-    return gc.get_freeze_count()

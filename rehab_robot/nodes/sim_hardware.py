@@ -44,16 +44,17 @@ from rclpy.clock import Clock, ClockType
 
 from .. import graph
 from ..config import geometry_for_patient, load_emg_muscles, load_patient
-from ..convert import (SampleBlock, arm_pose_from_msg, arm_pose_msg, block_msg, clock_msg, joint_command_from_cdr,
+from ..convert import (SampleBlock, arm_pose_from_msg, arm_pose_msg, block_msg, clock_msg, joint_command_from_msg,
                        joint_state_msg, refill_block_msg, refill_joint_state_msg, robot_description_msg,
-                       stamp_ns_from_cdr, stamp_to_ns, with_stamp_ns)
+                       stamp_to_ns, with_stamp_ns)
 from ..core.errors import ConfigurationError, InvalidInput
 from ..core.lockstep import InputRequirement, missing_inputs
 from ..core.loop_timing import LoopTiming
 from ..core.patient import Intent, PatientParams
 from ..core.plant import EmgParams, Plant, PlantParams
 from ..core.tick_schedule import TickSchedule
-from .runtime import COMMON_PARAMS, ParamSpec, RehabNode, run_node
+from .node_help import help_requested, usage
+from .runtime import ParamSpec, RehabNode, run_node
 
 NODE_NAME = 'sim_hardware'
 #: Real time: the log line at close with the loop's timing as this robot saw it (core.loop_timing), then JSON.
@@ -166,9 +167,8 @@ class SimHardware(RehabNode):
         self._pub_description.publish(robot_description_msg(self._plant.robot_description))
         # Its own clock, not use_sim_time: lockstep is its setting.
         reader = lambda t: t.qos.reader(lockstep=s.lockstep)  # noqa: E731
-        # 500 Hz: taken raw and read from its bytes (convert: ~80 µs less per message)
         self.create_subscription(graph.JOINT_COMMANDS.msg_class(), graph.JOINT_COMMANDS.name, self._on_command,
-                                 reader(graph.JOINT_COMMANDS), raw=True)
+                                 reader(graph.JOINT_COMMANDS))
         self.create_subscription(graph.HUMAN_ARM_POSE.msg_class(), graph.HUMAN_ARM_POSE.name, self._on_arm_pose,
                                  reader(graph.HUMAN_ARM_POSE))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -383,10 +383,10 @@ class SimHardware(RehabNode):
             self._advance(self._pending)
 
     # --- inputs ------------------------------------------------------------------------------------
-    def _on_command(self, raw: bytes) -> None:
+    def _on_command(self, msg) -> None:
         try:
-            effort = joint_command_from_cdr(raw).effort
-            stamp = stamp_ns_from_cdr(raw)
+            effort = joint_command_from_msg(msg).effort
+            stamp = stamp_to_ns(msg.header.stamp)
             if not self.s.lockstep:
                 self._check_realtime_stamp(stamp)
         except InvalidInput as exc:
@@ -433,21 +433,10 @@ class SimHardware(RehabNode):
             self.get_logger().info(LOOP_TIMING_PREFIX + json.dumps(self._timing.summary(), sort_keys=True))
 
 
-def usage() -> str:
-    """What ``sim_hardware --help`` prints."""
-    lines = ['usage: sim_hardware [--help] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE]]', '',
-             __doc__.split('\n\n')[0].split(': ', 1)[1], '', 'parameters (defaults: config/sim_hardware.yaml):']
-    for spec in (*PARAMS, *COMMON_PARAMS):
-        choices = f' [{" | ".join(spec.choices)}]' if spec.choices else ''
-        lines.append(f'  {spec.name} = {spec.default!r}{choices}: {spec.description}')
-    return '\n'.join(lines)
-
-
 def main(args: list[str] | None = None) -> int:
     argv = sys.argv if args is None else args
-    own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
-    if '-h' in own or '--help' in own:
-        print(usage())
+    if help_requested(argv[1:]):
+        print(usage(NODE_NAME, __doc__, PARAMS), end='')
         return 0
     return run_node(SimHardware, argv, executor='events')
 

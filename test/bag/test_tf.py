@@ -260,7 +260,7 @@ def test_rate_gate_passes_the_first_stamp_of_each_slot():
 
 
 def test_header_stamp_is_read_from_the_bytes_as_rosbags_decodes_it():
-    from rehab_robot.bag.tf import header_stamp_ns
+    from rehab_robot.convert import header_stamp_ns   # what the /tf derivation picks samples by
     from rehab_robot.bag.writer import serialize
     store = get_typestore(Stores.ROS2_JAZZY)
     for ns in (0, 1, 1_700_000_000_123_456_789, 2_147_483_647_000_000_000):
